@@ -1,0 +1,1 @@
+"""catapult_opt: design optimisation of reeved UAV bungee catapults."""

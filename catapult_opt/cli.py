@@ -1,0 +1,83 @@
+"""The ``catapult-opt`` command line.
+
+Exit codes: 0 success, 1 a valid problem that fails (infeasible, launch
+fails, solver failure), 2 bad input.  No traceback unless ``--debug``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .problem import ProblemError, load_problem, resolve
+
+
+class UsageError(Exception):
+    """Bad command-line input (exit code 2)."""
+
+
+def _check_output(out: str | None, problem_path: Path) -> None:
+    """Refuse to write an output over the problem file itself."""
+    if out and Path(out).resolve() == problem_path.resolve():
+        raise UsageError(f"output {out} is the problem file itself; choose another path")
+
+
+def cmd_simulate(args) -> int:
+    from .performance import simulate
+    from .plots import launch_figures
+    from .report import simulation_report, write_json
+
+    path = resolve(args.problem)
+    _check_output(args.json, path)
+    problem = load_problem(path)
+    trajectory, perf = simulate(problem)
+    print(simulation_report(problem, perf))
+    if args.json:
+        write_json(args.json, {"problem": problem.name, "fidelity": problem.fidelity,
+                               **perf.to_dict()})
+        print(f"\nwrote {args.json}")
+    if args.plots:
+        files = launch_figures(trajectory, problem.launcher.cords.model, args.plots,
+                               problem.requirements.max_acceleration)
+        print(f"wrote {len(files)} figures to {args.plots}")
+    return 0 if perf.feasible else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="catapult-opt",
+        description="Design optimiser for reeved UAV bungee catapults.")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser("simulate", help="simulate one launch from release of the pin to rest")
+    sim.add_argument("problem", help="problem file, or the name of a shipped problem")
+    sim.add_argument("--json", metavar="OUT", help="write the figures as JSON")
+    sim.add_argument("--plots", metavar="DIR", help="write the paper's Figs. 5-9 as PNG")
+    sim.set_defaults(run=cmd_simulate)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (ProblemError, UsageError) as err:
+        if args.debug:
+            raise
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:  # the last line of defence: no traceback for users
+        if args.debug:
+            raise
+        print(f"error: {type(err).__name__}: {err}\n(run with --debug for the traceback)",
+              file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

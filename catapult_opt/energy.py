@@ -1,0 +1,105 @@
+"""Work-energy audit of the launch, the paper's eq. (43)-(59).
+
+Every term is the work a force does on the trolley along the simulated
+trajectory from the start to release, so the balance
+
+    A_C + A_T = E_KF + A_g + A_mu1 + A_mu2 + A_mu3 + A_Rx
+
+closes up to the integrator's error; its residual measures that error.
+Losses are reported positive when they take energy out of the launch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .dynamics import FORCES
+from .simulate import Trajectory
+
+
+@dataclass(frozen=True)
+class EnergyAudit:
+    """Energy terms in J, from the start (v = 0) to release.
+
+    Attributes
+    ----------
+    cords : float
+        A_C, work of the cords' rope pull on the trolley, eq. (44).
+    thrust : float
+        A_T, work of the propeller thrust, eq. (45).
+    kinetic : float
+        E_KF, kinetic energy of trolley and UAV at release, eq. (46).
+    gravity : float
+        A_g, work against gravity, eq. (47).
+    friction_rail : float
+        A_mu1, rail friction from the weight, eq. (49).
+    friction_lift : float
+        A_mu2, the friction the lift saves (negative), eq. (50)-(52).
+    friction_rope : float
+        A_mu3, friction from the rope's normal component as the model has it.
+    drag : float
+        A_Rx, work against drag, eq. (57).
+    """
+
+    cords: float
+    thrust: float
+    kinetic: float
+    gravity: float
+    friction_rail: float
+    friction_lift: float
+    friction_rope: float
+    drag: float
+
+    @property
+    def friction(self) -> float:
+        """A_mu = A_mu1 + A_mu2 + A_mu3, eq. (48), in J."""
+        return self.friction_rail + self.friction_lift + self.friction_rope
+
+    @property
+    def supplied(self) -> float:
+        """A_C + A_T in J: what the cords and the propeller put in."""
+        return self.cords + self.thrust
+
+    @property
+    def residual(self) -> float:
+        """Supplied minus (kinetic + losses) in J, eq. (58)."""
+        return self.supplied - (self.kinetic + self.gravity + self.friction + self.drag)
+
+    @property
+    def efficiency(self) -> float:
+        """eta = E_KF / (A_C + A_T), eq. (59)."""
+        return self.kinetic / self.supplied
+
+    def to_dict(self) -> dict[str, float]:
+        """All terms, the friction total, the residual and its ratio to the supply."""
+        d = asdict(self)
+        d.update(friction=self.friction, residual=self.residual,
+                 residual_relative=self.residual / self.supplied)
+        return d
+
+
+def audit(trajectory: Trajectory, release_mass: float) -> EnergyAudit:
+    """The energy audit up to release of a simulated launch.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        A simulation that reached release.
+    release_mass : float
+        Mass in kg moving at release (UAV plus trolley).
+    """
+    release = trajectory.event("release")
+    j = int(np.nonzero(trajectory.t == release["t"])[0][0])
+    work = dict(zip(FORCES, trajectory.work[j]))
+    return EnergyAudit(
+        cords=work["cords"],
+        thrust=work["thrust"],
+        kinetic=release_mass * release["v"] ** 2 / 2,
+        gravity=-work["gravity"],
+        friction_rail=-work["rail_friction"],
+        friction_lift=-work["lift_friction"],
+        friction_rope=-work["rope_friction"],
+        drag=-work["drag"],
+    )

@@ -1,0 +1,119 @@
+"""Figures of merit of a simulated launch and the margin of each requirement."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dynamics import Params, moving_mass, parameter_values
+from .energy import EnergyAudit, audit
+from .phases import LAUNCH
+from .problem import Problem
+from .simulate import Simulator, Trajectory
+
+
+@dataclass(frozen=True)
+class Performance:
+    """What a launch achieved, from its simulation.
+
+    Attributes
+    ----------
+    release_time, release_speed, release_position : float
+        t_F in s, |v_F| in m/s, x_F in m at release (NaN if never released).
+    peak_acceleration_g : float
+        Largest |x''| in g while the UAV is aboard.
+    farthest_position : float
+        Most negative x in m the trolley reaches (point (3)).
+    rail_length : float
+        Rail the launch needs, start position minus farthest point, in m.
+    rest_time, rest_position : float
+        When and where the trolley comes to rest (NaN if it does not).
+    energy : EnergyAudit or None
+        Energy audit up to release.
+    stall_speed : float
+        v_stall in m/s of the launched UAV.
+    margins : dict
+        Each requirement's margin, positive when it holds: ``acceleration``
+        (g below the limit), ``release_speed`` (m/s above stall_margin *
+        v_stall) and ``rail_length`` (m below the limit, if one is set).
+    failure : str or None
+        Why the launch failed, if it did.
+    """
+
+    release_time: float
+    release_speed: float
+    release_position: float
+    peak_acceleration_g: float
+    farthest_position: float
+    rail_length: float
+    rest_time: float
+    rest_position: float
+    energy: EnergyAudit | None
+    stall_speed: float
+    margins: dict
+    failure: str | None
+
+    @property
+    def feasible(self) -> bool:
+        """The launch released the UAV and every requirement holds."""
+        return self.failure is None and all(m >= 0 for m in self.margins.values())
+
+    def to_dict(self) -> dict:
+        """Plain data for JSON."""
+        d = {
+            "release": {"time": self.release_time, "speed": self.release_speed,
+                        "position": self.release_position},
+            "peak_acceleration_g": self.peak_acceleration_g,
+            "farthest_position": self.farthest_position,
+            "rail_length": self.rail_length,
+            "rest": {"time": self.rest_time, "position": self.rest_position},
+            "stall_speed": self.stall_speed,
+            "margins": dict(self.margins),
+            "requirements_met": self.feasible,
+            "failure": self.failure,
+        }
+        if self.energy is not None:
+            d["energy"] = self.energy.to_dict()
+            d["efficiency"] = self.energy.efficiency
+        return d
+
+
+def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Performance:
+    """The figures of a simulated launch of ``problem`` (parameter vector ``p``)."""
+    g = trajectory.gravity
+    aboard = trajectory.aboard
+    peak = float(np.max(np.abs(trajectory.a[aboard]))) / g if aboard.any() else np.nan
+    release, rest = trajectory.event("release"), trajectory.event("rest")
+    nan = float("nan")
+    speed = abs(release["v"]) if release else 0.0
+    farthest = float(np.min(trajectory.x))
+    rail = trajectory.start_position - farthest
+    stall = problem.launcher.with_values(**{"uav.mass": float(Params(p).uav_mass)}).stall_speed()
+    req = problem.requirements
+    margins = {"acceleration": req.max_acceleration - peak,
+               "release_speed": speed - req.stall_margin * stall}
+    if req.max_rail_length is not None:
+        margins["rail_length"] = req.max_rail_length - rail
+    energy = audit(trajectory, float(moving_mass(Params(p), LAUNCH.mode))) if release else None
+    return Performance(
+        release_time=release["t"] if release else nan, release_speed=speed,
+        release_position=release["x"] if release else nan, peak_acceleration_g=peak,
+        farthest_position=farthest, rail_length=rail,
+        rest_time=rest["t"] if rest else nan, rest_position=rest["x"] if rest else nan,
+        energy=energy, stall_speed=stall, margins=margins, failure=trajectory.failure)
+
+
+def simulator_for(problem: Problem) -> Simulator:
+    """A simulator with the problem's fidelity and numerical settings."""
+    s = problem.simulation
+    return Simulator(problem.fidelity, step=s.step, tolerance=s.tolerance)
+
+
+def simulate(problem: Problem, simulator: Simulator | None = None
+             ) -> tuple[Trajectory, Performance]:
+    """Simulate the problem's launcher as it stands; return trajectory and figures."""
+    simulator = simulator or simulator_for(problem)
+    p = parameter_values(problem.launcher)
+    trajectory = simulator.run(p)
+    return trajectory, evaluate(trajectory, problem, p)

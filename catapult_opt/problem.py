@@ -1,0 +1,264 @@
+"""Problem files: YAML in, a validated `Problem` in SI units out.
+
+Every key is checked against `schema.SCHEMA`; all errors in a file are
+collected and reported together, each naming the key path, the value and
+what is expected.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import yaml
+
+from . import cords as cord_data
+from .hardware import Catapult, CordSet, Environment, Launcher, Requirements, Uav
+from .schema import SCHEMA, Section, _did_you_mean
+
+
+class ProblemError(Exception):
+    """A problem file that cannot be used; ``errors`` lists each fault."""
+
+    def __init__(self, source: str, errors: list[str]):
+        self.source, self.errors = source, errors
+        super().__init__(f"{source}: " + ("\n  " if len(errors) > 1 else "")
+                         + "\n  ".join(errors))
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """Numerics of the event-driven simulation.
+
+    Attributes
+    ----------
+    step : float
+        Output grid spacing in s.
+    tolerance : float
+        CVODES relative and absolute tolerance.
+    """
+
+    step: float = 2e-3
+    tolerance: float = 1e-10
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A validated problem file.
+
+    Attributes
+    ----------
+    name : str
+        Label for reports.
+    fidelity : str
+        Model fidelity.
+    launcher : Launcher
+        Hardware, in SI units.
+    requirements : Requirements
+        What a launch must achieve.
+    simulation : SimulationSettings
+        Numerics of the simulation.
+    document : dict
+        The validated file with defaults filled in, for derived problems.
+    source : str
+        Where it came from (a path or ``"<dict>"``).
+    """
+
+    name: str
+    fidelity: str
+    launcher: Launcher
+    requirements: Requirements
+    simulation: SimulationSettings
+    document: dict
+    source: str
+
+    def with_values(self, changes: dict[str, object]) -> Problem:
+        """A new problem with dotted-path keys changed, e.g. ``{"uav.mass": 160.0}``."""
+        doc = copy.deepcopy(self.document)
+        for path, value in changes.items():
+            *parents, leaf = path.split(".")
+            node = doc
+            for key in parents:
+                node = node.setdefault(key, {})
+            node[leaf] = value
+        return from_dict(doc, self.source)
+
+
+def shipped_problems() -> list[str]:
+    """Names of the problem files shipped with catapult_opt."""
+    root = resources.files("catapult_opt.problems")
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".yaml"))
+
+
+def resolve(name_or_path: str | Path) -> Path:
+    """A path to a problem file: an existing path, or a shipped problem's name."""
+    path = Path(name_or_path)
+    if path.exists():
+        return path
+    name = path.name[:-5] if path.name.endswith(".yaml") else path.name
+    shipped = resources.files("catapult_opt.problems").joinpath(f"{name}.yaml")
+    if shipped.is_file():
+        return Path(str(shipped))
+    hint = _did_you_mean(name, shipped_problems())
+    raise ProblemError(str(name_or_path), [
+        f"no such file, and no shipped problem of that name{hint} "
+        f"(shipped: {', '.join(shipped_problems())})"])
+
+
+def load_problem(name_or_path: str | Path) -> Problem:
+    """Read and validate a problem file (a path, or the name of a shipped problem)."""
+    path = resolve(name_or_path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ProblemError(str(path), [f"cannot read the file: {err.strerror}"]) from None
+    try:
+        document = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        what = getattr(err, "problem", None) or str(err)
+        raise ProblemError(str(path), [f"{where}YAML syntax error: {what}"]) from None
+    return from_dict(document, str(path))
+
+
+def from_dict(document, source: str = "<dict>") -> Problem:
+    """Validate a problem given as a (parsed YAML) mapping."""
+    errors: list[str] = []
+    values = _validate(document, SCHEMA, "", errors)
+    if errors:
+        raise ProblemError(source, errors)
+    problem = _build(values, source, errors)
+    if errors:
+        raise ProblemError(source, errors)
+    return problem
+
+
+def _validate(node, section: Section, prefix: str, errors: list[str]) -> dict:
+    """Check ``node`` against ``section``; return it with defaults filled in."""
+    where = prefix.rstrip(".") or "the file"
+    if node is None and not section.required:
+        node = {}
+    if not isinstance(node, dict):
+        errors.append(f"{where}: expected a mapping of keys, got {node!r}")
+        return {}
+    out = {}
+    for key in node:
+        if key not in section.keys:
+            hint = _did_you_mean(str(key), section.keys)
+            errors.append(f"{prefix}{key}: unknown key{hint} "
+                          f"(known here: {', '.join(section.keys)})")
+    for key, spec in section.keys.items():
+        path = f"{prefix}{key}"
+        if isinstance(spec, Section):
+            out[key] = _validate(node.get(key), spec, path + ".", errors)
+            if key not in node and spec.required:
+                errors.append(f"{path}: missing section ({spec.doc})")
+            continue
+        if key not in node or node[key] is None:
+            if spec.required:
+                errors.append(f"{path}: missing; expected {spec.describe_range()} "
+                              f"({spec.unit}): {spec.doc}")
+            out[key] = spec.default
+            continue
+        message = spec.check(node[key])
+        if message:
+            errors.append(f"{path} = {node[key]!r}: {message}")
+        out[key] = node[key]
+    return out
+
+
+def _build(v: dict, source: str, errors: list[str]) -> Problem:
+    """Turn validated values into hardware, checking what one key alone cannot."""
+    uav, cat, cords, env = v["uav"], v["catapult"], v["cords"], v["environment"]
+    if uav["stall_speed"] is None and uav["max_lift_coefficient"] is None:
+        errors.append("uav.stall_speed: missing; give stall_speed (m/s) or "
+                      "max_lift_coefficient (-) to compute it")
+    model = _cord_model(cords["curve"], errors)
+    if model is not None:
+        strain_limit = model.max_elongation / model.reference_length
+        if cords["stretch"] > strain_limit + 1e-12:
+            errors.append(f"cords.stretch = {cords['stretch']!r}: beyond the cord data, "
+                          f"which end at {strain_limit:g} of the free length "
+                          f"({model.max_elongation:g} m on the {model.reference_length:g} m "
+                          "cord measured)")
+    elevation = cat["elevation"]
+    if 0 < elevation < 1.0:
+        errors.append(f"catapult.elevation = {elevation!r}: elevation is in degrees; this "
+                      f"looks like radians ({elevation * 57.29578:.1f} deg); expected a "
+                      "number in [1, 90) (deg)")
+    if errors:
+        return None  # type: ignore[return-value]
+    launcher = Launcher(
+        Uav(**uav),
+        Catapult(**cat),
+        CordSet(int(cords["count"]), cords["free_length"], cords["stretch"], model),
+        Environment(**env),
+    )
+    return Problem(v["name"], v["fidelity"], launcher, Requirements(**v["requirements"]),
+                   SimulationSettings(**v["simulation"]), v, source)
+
+
+def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:
+    """A cord model from a shipped name or a mapping of loading/unloading curves."""
+    if isinstance(spec, str):
+        if spec in cord_data.SHIPPED_CURVES:
+            return cord_data.shipped_cord(spec)
+        hint = _did_you_mean(spec, cord_data.SHIPPED_CURVES)
+        errors.append(f"cords.curve = {spec!r}: no shipped cord of that name{hint} "
+                      f"(shipped: {', '.join(cord_data.SHIPPED_CURVES)})")
+        return None
+    form = "a shipped name or {loading, unloading, reference_length[, max_elongation]}"
+    if not isinstance(spec, dict) or set(spec) - {"loading", "unloading", "reference_length",
+                                                    "max_elongation"}:
+        errors.append(f"cords.curve = {spec!r}: expected {form}")
+        return None
+    reference = spec.get("reference_length")
+    if not isinstance(reference, (int, float)) or isinstance(reference, bool) or reference <= 0:
+        errors.append(f"cords.curve.reference_length = {reference!r}: expected the free length "
+                      "in m (> 0) of the cord the curves were measured on")
+        return None
+    curves, top = {}, []
+    for branch in ("loading", "unloading"):
+        curve = _cord_curve(spec.get(branch), f"cords.curve.{branch}", errors)
+        if curve is not None:
+            curves[branch] = curve
+            if curve.points:
+                top.append(max(p[0] for p in curve.points))
+    if len(curves) < 2:
+        return None
+    if not top:
+        limit = spec.get("max_elongation")
+        if not isinstance(limit, (int, float)) or isinstance(limit, bool) or limit <= 0:
+            errors.append(f"cords.curve.max_elongation = {limit!r}: expected the largest "
+                          "elongation in m (> 0) the coefficients describe")
+            return None
+        top = [limit]
+    return cord_data.CordModel("user cord", curves["loading"], curves["unloading"],
+                               float(reference), float(min(top)))
+
+
+def _cord_curve(spec, path: str, errors: list[str]) -> cord_data.CordCurve | None:
+    if isinstance(spec, dict) and set(spec) == {"points"}:
+        points = spec["points"]
+        ok = (isinstance(points, list) and len(points) >= 3 and all(
+            isinstance(p, list) and len(p) == 2 and all(
+                isinstance(c, (int, float)) and not isinstance(c, bool) for c in p)
+            for p in points))
+        if ok:
+            return cord_data.CordCurve.fit(points)
+        errors.append(f"{path}.points: expected at least 3 pairs [elongation m, force N]")
+        return None
+    if isinstance(spec, dict) and set(spec) == {"coefficients"}:
+        c = spec["coefficients"]
+        if isinstance(c, dict) and set(c) == {"a1", "a2", "a3"} and all(
+                isinstance(c[k], (int, float)) and not isinstance(c[k], bool) for k in c):
+            return cord_data.CordCurve(float(c["a1"]), float(c["a2"]), float(c["a3"]))
+        errors.append(f"{path}.coefficients = {c!r}: expected {{a1: N/m, a2: N/m^2, "
+                      "a3: N/m^3}}")
+        return None
+    errors.append(f"{path} = {spec!r}: expected {{points: [[m, N], ...]}} or "
+                  "{coefficients: {a1, a2, a3}}")
+    return None

@@ -1,0 +1,106 @@
+"""Text reports and JSON output."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+from .performance import Performance
+from .problem import Problem
+
+ENERGY_ROWS = (
+    ("cords", "A_C", "cords (rope pull)"),
+    ("thrust", "A_T", "thrust"),
+    ("kinetic", "E_KF", "kinetic at release"),
+    ("gravity", "A_g", "gravity"),
+    ("friction_rail", "A_mu1", "rail friction"),
+    ("friction_lift", "A_mu2", "lift relief of friction"),
+    ("friction_rope", "A_mu3", "rope-normal friction"),
+    ("drag", "A_Rx", "drag"),
+)
+
+
+def _fmt(value: float, spec: str) -> str:
+    return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) \
+        else format(value, spec)
+
+
+def requirement_lines(perf: Performance, problem: Problem) -> list[str]:
+    """One line per requirement: the figure, the limit, the margin, and OK/FAILS."""
+    req = problem.requirements
+    need = req.stall_margin * perf.stall_speed
+    rows = [
+        (f"peak acceleration <= {req.max_acceleration:g} g",
+         f"{_fmt(perf.peak_acceleration_g, '.3f')} g", perf.margins["acceleration"], "g"),
+        (f"release speed >= {req.stall_margin:g} x {perf.stall_speed:.3f} m/s",
+         f"{perf.release_speed:.3f} m/s (need {need:.3f})",
+         perf.margins["release_speed"], "m/s"),
+    ]
+    if "rail_length" in perf.margins:
+        rows.append((f"rail length <= {req.max_rail_length:g} m",
+                     f"{perf.rail_length:.3f} m", perf.margins["rail_length"], "m"))
+    return [f"  {name:<36} {value:<28} margin {_fmt(margin, '+.4g')} {unit:<4} "
+            f"{'OK' if margin >= 0 else 'FAILS'}" for name, value, margin, unit in rows]
+
+
+def simulation_report(problem: Problem, perf: Performance) -> str:
+    """The short report of `catapult-opt simulate`."""
+    lines = [f"{problem.name}  (fidelity: {problem.fidelity})", "", "Launch"]
+    if perf.failure:
+        lines.append(f"  LAUNCH FAILS: {perf.failure}")
+    lines += [
+        f"  release            t_F = {_fmt(perf.release_time, '.4f')} s, "
+        f"v_F = {perf.release_speed:.3f} m/s at x = {_fmt(perf.release_position, '.4f')} m",
+        f"  peak acceleration  {_fmt(perf.peak_acceleration_g, '.3f')} g (UAV aboard)",
+        f"  farthest point     x = {perf.farthest_position:.4f} m; "
+        f"rail length needed {perf.rail_length:.4f} m",
+        f"  rest               t_k = {_fmt(perf.rest_time, '.4f')} s at "
+        f"x = {_fmt(perf.rest_position, '.4f')} m",
+    ]
+    if perf.energy is not None:
+        e = perf.energy.to_dict()
+        lines += ["", "Energy from start to release (paper eq. 43-59), J"]
+        lines += [f"  {symbol:<6} {label:<26} {e[key]:>12.1f}" for key, symbol, label in
+                  ENERGY_ROWS]
+        lines += [f"  {'A_mu':<6} {'friction, total':<26} {e['friction']:>12.1f}",
+                  f"  {'':<6} {'residual of the balance':<26} {e['residual']:>12.3g}"
+                  f"  ({e['residual_relative']:.2e} of A_C + A_T)",
+                  f"  efficiency eta = E_KF / (A_C + A_T) = {perf.energy.efficiency:.4f}"]
+    lines += ["", "Requirements"] + requirement_lines(perf, problem)
+    verdict = "all requirements hold" if perf.feasible else "REQUIREMENTS NOT MET"
+    return "\n".join(lines + ["", verdict])
+
+
+def _clean(value):
+    """JSON-safe data: NaN and inf become null, numpy scalars plain numbers."""
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if hasattr(value, "item"):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def write_atomic(path: str | Path, text: str) -> None:
+    """Write a file through a temporary file and a rename, so it is never half-written."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: str | Path, data: dict) -> None:
+    """Write ``data`` as indented JSON, atomically."""
+    write_atomic(path, json.dumps(_clean(data), indent=2) + "\n")

@@ -1,0 +1,227 @@
+"""The problem-file schema: every key, its type, unit, range and meaning.
+
+The schema is data: `problem` validates files against it and the README's
+problem-file reference is generated from it (``python -m catapult_opt.schema``).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Number:
+    """A finite real (or integer) number with a unit and a range."""
+
+    unit: str
+    doc: str
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    integer: bool = False
+    default: float | None = None
+    required: bool = True
+
+    def describe_range(self) -> str:
+        kind = "an integer" if self.integer else "a number"
+        if self.low is not None and self.high is not None:
+            lb, rb = ("(" if self.low_open else "["), (")" if self.high_open else "]")
+            return f"{kind} in {lb}{self.low:g}, {self.high:g}{rb}"
+        if self.low is not None:
+            return f"{kind} {'>' if self.low_open else '>='} {self.low:g}"
+        if self.high is not None:
+            return f"{kind} {'<' if self.high_open else '<='} {self.high:g}"
+        return kind
+
+    def check(self, value) -> str | None:
+        """None if ``value`` fits, else what was expected."""
+        expected = self.describe_range() + (f" ({self.unit})" if self.unit != "-" else "")
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return f"expected {expected}"
+        if not math.isfinite(value):
+            return f"expected a finite number: {expected}"
+        if self.integer and value != int(value):
+            return f"expected {expected}"
+        lo, hi = self.low, self.high
+        lo_bad = lo is not None and (value <= lo if self.low_open else value < lo)
+        hi_bad = hi is not None and (value >= hi if self.high_open else value > hi)
+        return f"expected {expected}" if lo_bad or hi_bad else None
+
+
+@dataclass(frozen=True)
+class Choice:
+    """One of a fixed set of strings."""
+
+    options: tuple[str, ...]
+    doc: str
+    default: str | None = None
+    required: bool = True
+    unit: str = "-"
+
+    def describe_range(self) -> str:
+        return "one of " + ", ".join(repr(o) for o in self.options)
+
+    def check(self, value) -> str | None:
+        if value in self.options:
+            return None
+        hint = _did_you_mean(str(value), self.options)
+        return f"expected {self.describe_range()}{hint}"
+
+
+@dataclass(frozen=True)
+class Text:
+    """Free text."""
+
+    doc: str
+    default: str | None = None
+    required: bool = False
+    unit: str = "-"
+
+    def describe_range(self) -> str:
+        return "text"
+
+    def check(self, value) -> str | None:
+        return None if isinstance(value, str) else "expected text"
+
+
+@dataclass(frozen=True)
+class Custom:
+    """A value checked by the problem loader (cord curves, design variables, ...)."""
+
+    doc: str
+    form: str
+    required: bool = False
+    default: object = None
+    unit: str = "-"
+
+    def describe_range(self) -> str:
+        return self.form
+
+    def check(self, value) -> str | None:
+        return None
+
+
+@dataclass(frozen=True)
+class Section:
+    """A mapping of named keys."""
+
+    doc: str
+    keys: dict = field(default_factory=dict)
+    required: bool = True
+
+
+def _did_you_mean(word: str, options) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+POSITIVE = {"low": 0.0, "low_open": True}
+
+SCHEMA = Section("A problem file.", {
+    "name": Text("A label for reports.", default="catapult problem"),
+    "fidelity": Choice(("paper",), "Model fidelity: 'paper' is the paper's eq. (32) as printed.",
+                       default="paper", required=False),
+    "uav": Section("The aircraft.", {
+        "mass": Number("kg", "Launch mass m_UAV.", **POSITIVE),
+        "thrust": Number("N", "Propeller thrust T during the launch run.", low=0.0),
+        "drag_coefficient": Number("-", "Drag coefficient C_x on the reference area.",
+                                   low=0.0, high=5.0),
+        "lift_coefficient": Number("-", "Lift coefficient C_z on the trolley.",
+                                   low=-2.0, high=5.0),
+        "reference_area": Number("m^2", "Wing (reference) area A.", **POSITIVE),
+        "stall_speed": Number("m/s", "Stall speed v_stall; give it or max_lift_coefficient.",
+                              **POSITIVE, required=False),
+        "max_lift_coefficient": Number("-", "C_L,max for v_stall = sqrt(2 m g / (rho A C_L,max)),"
+                                       " used when stall_speed is not given.",
+                                       **POSITIVE, high=5.0, required=False),
+    }),
+    "catapult": Section("Rail, trolley, rope and brake.", {
+        "trolley_mass": Number("kg", "Launch trolley mass m_LT.", **POSITIVE),
+        "elevation": Number("deg", "Rail elevation alpha, in degrees (the paper's range is 7-20).",
+                            low=0.0, high=90.0, low_open=True, high_open=True),
+        "friction": Number("-", "Sliding friction coefficient mu of trolley and brake.",
+                           low=0.0, high=1.0, high_open=True),
+        "pulley_offset": Number("m", "d: distance of pulley (9) from the rail at position (1).",
+                                **POSITIVE),
+        "brake_force": Number("N", "F_BR: normal force of the friction brake after release.",
+                              low=0.0),
+        "release_position": Number("m", "x where the UAV is released, past position (1) "
+                                   "(x = 0), so negative.", high=0.0, high_open=True),
+    }),
+    "cords": Section("The double set of elastic cords.", {
+        "count": Number("-", "n, the number of cords.", low=1, integer=True),
+        "free_length": Number("m", "b0, a cord's unstretched length.", **POSITIVE),
+        "stretch": Number("-", "Start stretch as a fraction of b0 (0.8 = 80 %), within the "
+                          "cord data's range.", **POSITIVE),
+        "curve": Custom("Force-elongation curves: a shipped name ('paper-d30'), or "
+                        "{loading: ..., unloading: ...} each {points: [[m, N], ...]} or "
+                        "{coefficients: {a1: N/m, a2: N/m^2, a3: N/m^3}}, with "
+                        "reference_length (m) of the measured cord.",
+                        "a name or a mapping", default="paper-d30"),
+    }),
+    "environment": Section("Air and gravity.", {
+        "air_density": Number("kg/m^3", "Air density rho.", **POSITIVE, default=1.225,
+                              required=False),
+        "gravity": Number("m/s^2", "Gravitational acceleration g.", **POSITIVE, default=9.81,
+                          required=False),
+    }, required=False),
+    "requirements": Section("What a launch must achieve.", {
+        "max_acceleration": Number("g", "Limit on the acceleration while the UAV is aboard.",
+                                   **POSITIVE, default=10.0, required=False),
+        "stall_margin": Number("-", "Release speed >= stall_margin * v_stall.", low=1.0,
+                               default=1.15, required=False),
+        "max_rail_length": Number("m", "Longest rail the design may need.", **POSITIVE,
+                                  required=False),
+    }, required=False),
+    "simulation": Section("Numerical settings of the event-driven simulation.", {
+        "step": Number("s", "Output grid spacing (and event bracket).", low=1e-5, high=0.05,
+                       default=2e-3, required=False),
+        "tolerance": Number("-", "CVODES relative and absolute tolerance.", low=1e-14,
+                            high=1e-4, default=1e-10, required=False),
+    }, required=False),
+})
+
+
+def walk(section: Section = SCHEMA, prefix: str = ""):
+    """Yield ``(dotted path, spec)`` for every leaf key of the schema."""
+    for key, spec in section.keys.items():
+        path = f"{prefix}{key}"
+        if isinstance(spec, Section):
+            yield from walk(spec, path + ".")
+        else:
+            yield path, spec
+
+
+def reference_table() -> str:
+    """The problem-file reference as a Markdown table."""
+    rows = ["| key | unit | allowed | default | meaning |", "| --- | --- | --- | --- | --- |"]
+    for path, spec in walk():
+        default = "required" if spec.required else ("-" if spec.default is None
+                                                    else f"{spec.default}")
+        rows.append(f"| `{path}` | {spec.unit} | {spec.describe_range()} | {default} | "
+                    f"{spec.doc} |")
+    return "\n".join(rows)
+
+
+def update_readme(path: str) -> None:
+    """Rewrite the table between the README's ``<!-- schema-table -->`` markers."""
+    from pathlib import Path
+
+    readme = Path(path)
+    text = readme.read_text(encoding="utf-8")
+    start, end = "<!-- schema-table -->\n", "<!-- /schema-table -->"
+    head, rest = text.split(start, 1)
+    _, tail = rest.split(end, 1)
+    readme.write_text(head + start + reference_table() + "\n" + end + tail, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    import sys
+
+    if sys.argv[1:2] == ["--readme"]:
+        update_readme(sys.argv[2] if len(sys.argv) > 2 else "README.md")
+    else:
+        print(reference_table())

@@ -1,0 +1,249 @@
+"""Event-driven simulation of a launch, from the safety pin to rest.
+
+Each segment of constant `Mode` is integrated by CVODES (SUNDIALS, through
+CasADi) on a time-scaled copy of the mode's right-hand side, so that the
+duration is a parameter.  Events are bracketed on a fine output grid and
+then located by Newton's method on that duration.  The work of every force
+is integrated alongside the motion as a quadrature, so the energy audit is
+exact up to the integrator's tolerance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from .dynamics import FORCES, PARAMETERS, Dynamics, Params, start_position
+from .phases import (
+    BRAKING,
+    INERTIAL_RUN,
+    LAUNCH,
+    POWER_STROKE,
+    Segment,
+    after_position_event,
+    after_turning_point,
+)
+
+
+@dataclass
+class Trajectory:
+    """A simulated launch, sampled on the output grid and at every event.
+
+    Attributes
+    ----------
+    t, x, v, a : numpy.ndarray
+        Time (s), position (m), velocity (m/s), acceleration (m/s^2).
+    phase : list of str
+        Phase name of each sample.  At an event the sample appears twice,
+        once at the end of a phase and once at the start of the next.
+    work : numpy.ndarray
+        Work in J done on the trolley since t = 0 by each force of
+        `dynamics.FORCES` (one column each).
+    aboard : numpy.ndarray of bool
+        The UAV is still on the trolley.
+    events : list of dict
+        ``{"t", "x", "v", "kind", "phase"}`` for each event, in order.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    phase: list[str]
+    work: np.ndarray
+    aboard: np.ndarray
+    events: list[dict] = field(default_factory=list)
+    failure: str | None = None
+    start_position: float = 0.0
+    gravity: float = 9.81
+
+    def event(self, kind: str) -> dict | None:
+        """The first event of a kind (``"release"``, ``"farthest"``, ``"rest"``, ...)."""
+        return next((e for e in self.events if e["kind"] == kind), None)
+
+
+class Simulator:
+    """Simulates launches of one fidelity; integrators are built once per mode.
+
+    Parameters
+    ----------
+    fidelity : str
+        Model fidelity, see `dynamics.FIDELITIES`.
+    step : float
+        Output grid spacing in s (also the bracket width for events).
+    tolerance : float
+        Relative and absolute tolerance of CVODES.
+    max_time : float
+        Simulated time in s after which a launch that has not come to rest fails.
+    """
+
+    def __init__(self, fidelity: str = "paper", step: float = 2e-3,
+                 tolerance: float = 1e-10, max_time: float = 60.0):
+        self.dynamics = Dynamics(fidelity)
+        self.step, self.tolerance, self.max_time = step, tolerance, max_time
+        self.samples_per_chunk = 50
+        self._integrators: dict = {}
+
+    def _integrator(self, segment: Segment) -> tuple[ca.Function, ca.Function]:
+        mode = segment.mode
+        if mode not in self._integrators:
+            y = ca.SX.sym("y", 2)
+            p = ca.SX.sym("p", len(PARAMETERS))
+            duration = ca.SX.sym("duration")
+            dae = {"x": y, "p": ca.vertcat(p, duration),
+                   "ode": duration * self.dynamics.rhs(mode)(y, p),
+                   "quad": duration * self.dynamics.power(mode)(y, p)}
+            opts = {"abstol": self.tolerance, "reltol": self.tolerance,
+                    "max_num_steps": 20000, "disable_internal_warnings": True,
+                    "show_eval_warnings": False}
+            grid = np.linspace(0, 1, self.samples_per_chunk + 1)[1:]
+            scan = ca.integrator("scan", "cvodes", dae, 0.0, grid, opts)
+            one = ca.integrator("one", "cvodes", dae, 0.0, 1.0, opts)
+            self._integrators[mode] = (scan, one)
+        return self._integrators[mode]
+
+    @staticmethod
+    def _indicator(event: tuple[str, float], y: np.ndarray, direction: int) -> np.ndarray:
+        """Positive before the event, non-positive once it has happened."""
+        kind, target = event
+        if kind == "x":
+            return -direction * (y[0] - target)
+        return direction * y[1]
+
+    def _locate(self, segment, event, y0, p, span) -> tuple[float, np.ndarray, np.ndarray]:
+        """Time after ``y0`` (within ``span`` s) at which ``event`` happens, with state and work."""
+        one = self._integrator(segment)[1]
+        rhs = self.dynamics.rhs(segment.mode)
+        direction = segment.mode.direction
+        lo, hi = 0.0, span
+        h = span / 2
+        for _ in range(60):
+            out = one(x0=y0, p=np.append(p, h))
+            y = np.asarray(out["xf"]).ravel()
+            g = self._indicator(event, y, direction)
+            if abs(g) < 1e-13 * (1 + abs(y[0])):
+                break
+            if g > 0:
+                lo = h
+            else:
+                hi = h
+            ydot = np.asarray(rhs(y, p)).ravel()
+            slope = -direction * ydot[0] if event[0] == "x" else direction * ydot[1]
+            newton = h - g / slope if slope != 0 else np.nan
+            h = newton if lo < newton < hi else (lo + hi) / 2
+            if hi - lo < 1e-15:
+                break
+        return h, y, np.asarray(out["qf"]).ravel()
+
+    def _scan(self, segment, y, w, p) -> tuple[np.ndarray, np.ndarray]:
+        """States and work on the output grid ahead of ``y``, starting with ``y`` itself.
+
+        Past an event a mode's expression no longer describes the machine and
+        may diverge (a cubic cord force pushing the wrong way); if CVODES
+        gives up on a whole chunk, the chunk is covered one step at a time.
+        """
+        scan, one = self._integrator(segment)
+        try:
+            out = scan(x0=y, p=np.append(p, self.step * self.samples_per_chunk))
+            ys, qs = np.asarray(out["xf"]), np.asarray(out["qf"])
+        except RuntimeError:
+            ys, qs = [y], [np.zeros(len(FORCES))]
+            for _ in range(self.samples_per_chunk):
+                try:
+                    out = one(x0=ys[-1], p=np.append(p, self.step))
+                except RuntimeError:
+                    break
+                ys.append(np.asarray(out["xf"]).ravel())
+                qs.append(qs[-1] + np.asarray(out["qf"]).ravel())
+            ys, qs = np.column_stack(ys[1:]), np.column_stack(qs[1:])
+        return (np.column_stack([y, ys]),
+                w[:, None] + np.column_stack([np.zeros(len(FORCES)), qs]))
+
+    def run(self, p: np.ndarray) -> Trajectory:
+        """Simulate one launch from the parameter vector ``p``."""
+        p = np.asarray(p, dtype=float)
+        x0 = float(start_position(Params(p), self.dynamics.fidelity))
+        release_position = float(Params(p).release_position)
+        samples = _Samples()
+        events: list[dict] = []
+        t, y, w = 0.0, np.array([x0, 0.0]), np.zeros(len(FORCES))
+        segment: Segment | None = LAUNCH
+        failure = None
+        drive, hold = self.dynamics.static_balance(x0, p, aboard=True)
+        if drive > -hold:
+            segment = None
+            failure = "the cords cannot overcome friction and gravity at the start"
+        while segment is not None:
+            samples.add(t, y, w, segment)
+            ev = segment.events(release_position)
+            grid_y, grid_w = self._scan(segment, y, w, p)
+            direction = segment.mode.direction
+            crossed = [np.nonzero(self._indicator(e, grid_y, direction)[1:] <= 0)[0] for e in ev]
+            fired = [(c[0], i) for i, c in enumerate(crossed) if c.size]
+            k = min(c for c, _ in fired) if fired else grid_y.shape[1] - 1
+            for j in range(1, k + 1):
+                samples.add(t + j * self.step, grid_y[:, j], grid_w[:, j], segment)
+            if not fired:
+                t, y, w = samples.pop()
+            if t > self.max_time:
+                failure = f"the trolley has not come to rest after {self.max_time:g} s"
+                break
+            if not fired:
+                continue
+            # locate each event that fired in this step; the earliest wins
+            located = [(self._locate(segment, ev[i], grid_y[:, k], p, self.step), i)
+                       for c, i in fired if c == k]
+            (h, y, dw), i = min(located, key=lambda item: item[0][0])
+            t, w = t + k * self.step + h, grid_w[:, k] + dw
+            kind = ev[i][0]
+            if kind == "v":
+                y = np.array([y[0], 0.0])
+            samples.add(t, y, w, segment)
+            phase = segment.phase
+            segment, labels, failure = self._next(segment, kind, y, p)
+            events += [{"t": t, "x": float(y[0]), "v": float(y[1]), "kind": label,
+                        "phase": phase} for label in labels]
+        return samples.trajectory(self.dynamics, p, events, failure, x0)
+
+    def _next(self, segment: Segment, kind: str, y: np.ndarray, p: np.ndarray):
+        """After an event: the next segment (None at the end), event names, failure."""
+        if kind == "x":
+            label = {POWER_STROKE: "position (1)", INERTIAL_RUN: "release"}.get(
+                segment.phase, "pulley crossing")
+            return after_position_event(segment), [label], None
+        if segment.mode.aboard:
+            where = "position (1)" if segment.phase == POWER_STROKE else "the release position"
+            return None, ["stall"], f"the trolley stops at x = {y[0]:.3f} m before {where}"
+        label = "farthest" if segment.phase == BRAKING else "turning point"
+        drive, hold = self.dynamics.static_balance(float(y[0]), p, aboard=False)
+        if abs(drive) <= hold:  # static friction holds the trolley
+            return None, [label, "rest"], None
+        return after_turning_point(float(y[0]), 1 if drive > 0 else -1), [label], None
+
+
+class _Samples:
+    """Accumulates the samples of a simulation."""
+
+    def __init__(self):
+        self.t, self.y, self.w, self.segments = [], [], [], []
+
+    def add(self, t: float, y: np.ndarray, w: np.ndarray, segment: Segment) -> None:
+        self.t.append(t), self.y.append(y), self.w.append(w), self.segments.append(segment)
+
+    def pop(self) -> tuple[float, np.ndarray, np.ndarray]:
+        self.segments.pop()
+        return self.t.pop(), self.y.pop(), self.w.pop()
+
+    def trajectory(self, dynamics: Dynamics, p, events, failure, x0) -> Trajectory:
+        y = np.array(self.y).reshape(-1, 2)
+        accel = np.empty(len(self.t))
+        for mode in {s.mode for s in self.segments}:
+            rows = np.array([s.mode == mode for s in self.segments])
+            accel[rows] = np.asarray(dynamics.rhs(mode).map(int(rows.sum()))(y[rows].T, p))[1]
+        return Trajectory(np.array(self.t), y[:, 0], y[:, 1], accel,
+                          [s.phase for s in self.segments],
+                          np.array(self.w).reshape(-1, len(FORCES)),
+                          np.array([s.mode.aboard for s in self.segments], bool),
+                          events, failure, x0, float(Params(p).gravity))
