@@ -44,6 +44,34 @@ def cmd_simulate(args) -> int:
     return 0 if perf.feasible else 1
 
 
+def cmd_optimise(args) -> int:
+    from .optimiser import optimise
+    from .plots import count_figure, launch_figures
+    from .report import OBJECTIVE_UNITS, optimisation_report, write_json
+
+    path = resolve(args.problem)
+    _check_output(args.json, path)
+    problem = load_problem(path)
+    if problem.optimisation is None:
+        raise ProblemError(str(path), ["optimise: missing section; add optimise.objective "
+                                       "and optimise.variables (see the README)"])
+    result = optimise(problem)
+    print(optimisation_report(result))
+    if args.json:
+        write_json(args.json, result.to_dict())
+        print(f"\nwrote {args.json}")
+    if args.plots and result.verified is not None:
+        o = problem.optimisation
+        files = launch_figures(result.verified.trajectory, problem.launcher.cords.model,
+                               args.plots, problem.requirements.max_acceleration)
+        if "cords.count" in o.variables:
+            files.append(count_figure(result.feasible_counts, o.variables["cords.count"],
+                                      o.objective, OBJECTIVE_UNITS[o.measure],
+                                      Path(args.plots) / "cord_counts.png"))
+        print(f"wrote {len(files)} figures to {args.plots}")
+    return 0 if result.feasible else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="catapult-opt",
@@ -55,6 +83,11 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", metavar="OUT", help="write the figures as JSON")
     sim.add_argument("--plots", metavar="DIR", help="write the paper's Figs. 5-9 as PNG")
     sim.set_defaults(run=cmd_simulate)
+    opt = sub.add_parser("optimise", help="optimise the design (the problem's optimise section)")
+    opt.add_argument("problem", help="problem file, or the name of a shipped problem")
+    opt.add_argument("--json", metavar="OUT", help="write the result as JSON")
+    opt.add_argument("--plots", metavar="DIR", help="write figures of the verified optimum")
+    opt.set_defaults(run=cmd_optimise)
     return parser
 
 

@@ -6,9 +6,9 @@ into the numbers of the equation of motion.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
+from .atmosphere import stall_speed
 from .cords import CordModel
 
 
@@ -144,8 +144,8 @@ class Launcher:
         if self.uav.stall_speed is not None:
             return self.uav.stall_speed
         u, e = self.uav, self.environment
-        return math.sqrt(2 * u.mass * e.gravity
-                         / (e.air_density * u.reference_area * u.max_lift_coefficient))
+        return stall_speed(u.mass, e.gravity, e.air_density, u.reference_area,
+                           u.max_lift_coefficient)
 
     def with_values(self, **changes: float) -> Launcher:
         """A copy with dotted-path fields changed, e.g. ``{"uav.mass": 160}``."""

@@ -114,6 +114,32 @@ def launch_figures(tr: Trajectory, model: CordModel, directory: str | Path,
     return files
 
 
+def count_figure(feasible_counts: dict, bounds: tuple[float, float], objective: str,
+                 unit: str, path: Path) -> Path:
+    """The objective of every feasible cord count, the optimum marked."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    counts = sorted(feasible_counts)
+    values = [feasible_counts[n] for n in counts]
+    ax.plot(counts, values, "o-", color="C0", label="meets every requirement")
+    if counts:
+        best = min(counts, key=lambda n: feasible_counts[n]) if objective.startswith(
+            "minimise") else max(counts, key=lambda n: feasible_counts[n])
+        ax.plot([best], [feasible_counts[best]], "*", ms=14, color="C3", label="optimum")
+    lo, hi = bounds
+    infeasible = [n for n in range(int(lo), int(hi) + 1) if n not in feasible_counts]
+    for n in infeasible:
+        ax.axvspan(n - 0.5, n + 0.5, color="#f2d7d5", lw=0)
+    if infeasible:
+        ax.plot([], [], "s", color="#f2d7d5", label="cannot meet the requirements")
+    ax.set_xlim(lo - 0.5, hi + 0.5)
+    ax.set_xlabel("cord count n")
+    ax.set_ylabel(f"{objective.split(' ', 1)[1]} ({unit})")
+    ax.set_title(f"{objective} for each cord count")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
 def _save(fig, path: Path) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -16,7 +16,7 @@ import yaml
 
 from . import cords as cord_data
 from .hardware import Catapult, CordSet, Environment, Launcher, Requirements, Uav
-from .schema import SCHEMA, Section, _did_you_mean
+from .schema import DESIGN_VARIABLES, OBJECTIVE_CHOICES, SCHEMA, Section, _did_you_mean
 
 
 class ProblemError(Exception):
@@ -45,6 +45,37 @@ class SimulationSettings:
 
 
 @dataclass(frozen=True)
+class OptimisationSettings:
+    """The ``optimise`` section.
+
+    Attributes
+    ----------
+    objective : str
+        As written, e.g. ``"minimise rail_length"``.
+    measure : str
+        What the objective measures (see `schema.OBJECTIVE_CHOICES`).
+    maximise : bool
+        Maximise rather than minimise.
+    variables : dict
+        Design-variable path -> ``(min, max)`` in the key's own unit.
+    intervals : tuple of int
+        Shooting intervals of the power stroke, inertial run and braking.
+    substeps : int
+        RK4 steps per interval.
+    verify_tolerance : float
+        Relative agreement demanded between NLP and simulation.
+    """
+
+    objective: str
+    measure: str
+    maximise: bool
+    variables: dict
+    intervals: tuple[int, int, int] = (12, 4, 4)
+    substeps: int = 2
+    verify_tolerance: float = 1e-3
+
+
+@dataclass(frozen=True)
 class Problem:
     """A validated problem file.
 
@@ -60,6 +91,8 @@ class Problem:
         What a launch must achieve.
     simulation : SimulationSettings
         Numerics of the simulation.
+    optimisation : OptimisationSettings or None
+        The ``optimise`` section, if any.
     document : dict
         The validated file with defaults filled in, for derived problems.
     source : str
@@ -71,6 +104,7 @@ class Problem:
     launcher: Launcher
     requirements: Requirements
     simulation: SimulationSettings
+    optimisation: OptimisationSettings | None
     document: dict
     source: str
 
@@ -140,6 +174,8 @@ def _validate(node, section: Section, prefix: str, errors: list[str]) -> dict:
     """Check ``node`` against ``section``; return it with defaults filled in."""
     where = prefix.rstrip(".") or "the file"
     if node is None and not section.required:
+        if any(getattr(spec, "required", False) for spec in section.keys.values()):
+            return None  # an optional section that is absent
         node = {}
     if not isinstance(node, dict):
         errors.append(f"{where}: expected a mapping of keys, got {node!r}")
@@ -153,7 +189,7 @@ def _validate(node, section: Section, prefix: str, errors: list[str]) -> dict:
     for key, spec in section.keys.items():
         path = f"{prefix}{key}"
         if isinstance(spec, Section):
-            out[key] = _validate(node.get(key), spec, path + ".", errors)
+            out[key] = _validate(node.get(key), spec, path + ".", errors)  # type: ignore
             if key not in node and spec.required:
                 errors.append(f"{path}: missing section ({spec.doc})")
             continue
@@ -184,11 +220,15 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
                           f"which end at {strain_limit:g} of the free length "
                           f"({model.max_elongation:g} m on the {model.reference_length:g} m "
                           "cord measured)")
+    if cords["stretch"] > cords["max_stretch"]:
+        errors.append(f"cords.stretch = {cords['stretch']!r}: beyond the cord maker's limit "
+                      f"cords.max_stretch = {cords['max_stretch']!r}")
     elevation = cat["elevation"]
     if 0 < elevation < 1.0:
         errors.append(f"catapult.elevation = {elevation!r}: elevation is in degrees; this "
                       f"looks like radians ({elevation * 57.29578:.1f} deg); expected a "
                       "number in [1, 90) (deg)")
+    optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
     if errors:
         return None  # type: ignore[return-value]
     launcher = Launcher(
@@ -198,7 +238,86 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
         Environment(**env),
     )
     return Problem(v["name"], v["fidelity"], launcher, Requirements(**v["requirements"]),
-                   SimulationSettings(**v["simulation"]), v, source)
+                   SimulationSettings(**v["simulation"]), optimisation, v, source)
+
+
+def _leaf_spec(path: str):
+    node = SCHEMA
+    for key in path.split("."):
+        node = node.keys[key]
+    return node
+
+
+def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
+    """The ``optimise`` section: design variables and their bounds, objective, grid."""
+    o = v["optimise"]
+    variables = {}
+    spec_vars = o["variables"] if o["variables"] is not None else {}
+    if not isinstance(spec_vars, dict) or not spec_vars:
+        errors.append(f"optimise.variables = {spec_vars!r}: expected at least one design "
+                      f"variable, as <path>: {{min: .., max: ..}} with paths "
+                      f"{', '.join(DESIGN_VARIABLES)}")
+        spec_vars = {}
+    for path, bounds in spec_vars.items():
+        where = f"optimise.variables.{path}"
+        if path not in DESIGN_VARIABLES:
+            hint = _did_you_mean(str(path), DESIGN_VARIABLES)
+            errors.append(f"{where}: not a design variable{hint} "
+                          f"(design variables: {', '.join(DESIGN_VARIABLES)})")
+            continue
+        if not isinstance(bounds, dict) or set(bounds) != {"min", "max"}:
+            errors.append(f"{where} = {bounds!r}: expected {{min: .., max: ..}}")
+            continue
+        leaf = _leaf_spec(path)
+        bad = False
+        for side in ("min", "max"):
+            message = leaf.check(bounds[side])
+            if message:
+                errors.append(f"{where}.{side} = {bounds[side]!r}: {message}")
+                bad = True
+        if bad:
+            continue
+        lo, hi = bounds["min"], bounds["max"]
+        if lo > hi:
+            errors.append(f"{where}: min = {lo!r} is above max = {hi!r}")
+            continue
+        group, key = path.split(".")
+        given = v[group][key]
+        if not lo <= given <= hi:
+            errors.append(f"{where}: the bounds [{lo!r}, {hi!r}] exclude the value given, "
+                          f"{path} = {given!r} ({leaf.unit})")
+        if path == "cords.stretch" and hi > v["cords"]["max_stretch"]:
+            errors.append(f"{where}.max = {hi!r}: beyond the cord maker's limit "
+                          f"cords.max_stretch = {v['cords']['max_stretch']!r}")
+        variables[path] = (float(lo), float(hi))
+    measure, maximise = OBJECTIVE_CHOICES.get(o["objective"], (None, False))
+    named = {"uav_mass": "uav.mass", "cord_count": "cords.count"}.get(measure)
+    if named and named not in spec_vars:
+        errors.append(f"optimise.objective = {o['objective']!r}: {named} is not among "
+                      "optimise.variables, so there is nothing to optimise")
+    intervals = _intervals(o["intervals"], errors)
+    if errors or intervals is None:
+        return None
+    return OptimisationSettings(o["objective"], measure, maximise, variables, intervals,
+                                int(o["substeps"]), o["verify_tolerance"])
+
+
+def _intervals(spec, errors: list[str]) -> tuple[int, int, int] | None:
+    phases = ("power_stroke", "inertial_run", "braking")
+    defaults = dict(zip(phases, (12, 4, 4)))
+    spec = {} if spec is None else spec
+    if not isinstance(spec, dict):
+        errors.append(f"optimise.intervals = {spec!r}: expected a mapping of "
+                      f"{', '.join(phases)} to integers >= 2")
+        return None
+    for key, value in spec.items():
+        if key not in phases:
+            errors.append(f"optimise.intervals.{key}: unknown phase"
+                          f"{_did_you_mean(str(key), phases)} (phases: {', '.join(phases)})")
+        elif isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= 2000:
+            errors.append(f"optimise.intervals.{key} = {value!r}: expected an integer in "
+                          "[2, 2000]")
+    return tuple(int(spec.get(k, defaults[k])) for k in phases)  # type: ignore
 
 
 def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:

@@ -104,3 +104,83 @@ def write_atomic(path: str | Path, text: str) -> None:
 def write_json(path: str | Path, data: dict) -> None:
     """Write ``data`` as indented JSON, atomically."""
     write_atomic(path, json.dumps(_clean(data), indent=2) + "\n")
+
+
+OBJECTIVE_UNITS = {"rail_length": "m", "uav_mass": "kg", "cord_count": "cords",
+                   "efficiency": "-", "peak_acceleration": "g"}
+DESIGN_KEYS = {"cord_count": ("cords.count", "", "d"), "brake_force": ("catapult.brake_force",
+               "N", ".1f"), "release_position": ("catapult.release_position", "m", ".4f"),
+               "uav_mass": ("uav.mass", "kg", ".2f"), "stretch": ("cords.stretch", "-", ".4f"),
+               "elevation": ("catapult.elevation", "deg", ".3f")}
+
+
+def _ranges(counts: list[int]) -> str:
+    """[1, 2, 3, 7] -> '1-3, 7'."""
+    out, run = [], []
+    for n in sorted(counts):
+        if run and n != run[-1] + 1:
+            out.append(f"{run[0]}-{run[-1]}" if len(run) > 1 else f"{run[0]}")
+            run = []
+        run.append(n)
+    if run:
+        out.append(f"{run[0]}-{run[-1]}" if len(run) > 1 else f"{run[0]}")
+    return ", ".join(out)
+
+
+def optimisation_report(result) -> str:
+    """The report of `catapult-opt optimise`."""
+    problem, o = result.problem, result.problem.optimisation
+    unit = OBJECTIVE_UNITS[o.measure]
+    lines = [f"{problem.name}  (fidelity: {problem.fidelity})", ""]
+    if result.feasible:
+        lines.append(f"{o.objective}: {result.objective:.6g} {unit}   "
+                     "OPTIMUM (verified by simulation)")
+    elif result.feasible_counts:
+        lines.append(f"{o.objective}: NO VERIFIED OPTIMUM (the simulation does not confirm "
+                     "the NLP; see below)")
+    else:
+        lines.append(f"{o.objective}: INFEASIBLE, no design meets every requirement; "
+                     "the best design found:")
+    lines += ["", "Design"]
+    for name, value in result.design.items():
+        path, u, spec = DESIGN_KEYS[name]
+        bounds = o.variables.get(path)
+        where = "fixed"
+        if bounds:
+            at = [side for side, b in zip(("min", "max"), bounds) if abs(value - b) <= 1e-6 *
+                  max(1.0, abs(b))]
+            where = f"free in [{bounds[0]:g}, {bounds[1]:g}]" + (f", at its {at[0]}"
+                                                                  if at else "")
+        lines.append(f"  {path:<27} {format(value, spec):>10} {u:<4} {where}")
+    lines.append(f"  rail length needed          {result.rail_length:>10.4f} m")
+    if "cords.count" in o.variables:
+        lo, hi = o.variables["cords.count"]
+        feasible = result.feasible_counts
+        lines += ["", "Cord counts that meet the requirements, with the objective:"]
+        lines += [f"  {n:>3} cords: {v:.6g} {unit}" for n, v in sorted(feasible.items())]
+        others = [n for n in range(int(lo), int(hi) + 1) if n not in feasible]
+        if others:
+            lines.append(f"  cannot meet them: {_ranges(others)} cords")
+    check = result.verified
+    if check is not None:
+        tol = o.verify_tolerance
+        lines += ["", f"Re-simulation (event-driven, tolerance {problem.simulation.tolerance:g};"
+                      f" agreement demanded {tol:g}): "
+                      f"{'OK' if check.ok else 'requirements or agreement not met'}"]
+        perf = check.performance
+        sol = result.solution.figures if result.solution is not None else {}
+        lines.append(f"  {'figure':<24} {'NLP':>12} {'simulation':>12} {'rel. diff':>10}")
+        for key, label in (("rail_length", "rail length (m)"),
+                           ("release_speed", "release speed (m/s)"),
+                           ("peak_acceleration_g", "peak acceleration (g)")):
+            lines.append(f"  {label:<24} {sol.get(key, float('nan')):>12.6g} "
+                         f"{getattr(perf, key):>12.6g} {check.agreement[key]:>10.1e}")
+        lines += ["", "Requirements, from the simulation"] + requirement_lines(perf, problem)
+    if result.diagnosis:
+        lines += ["", "Diagnosis"] + [f"  {line}" for line in result.diagnosis]
+    s = result.solver
+    lines += ["", f"Solver: {s['solves']} IPOPT solves, {s['iterations']} iterations, "
+                  f"{s['time']:.3f} s (NLP build {s['build_time']:.3f} s); grid "
+                  f"{'/'.join(map(str, s['grid']['intervals']))} intervals x "
+                  f"{s['grid']['substeps']} RK4 steps, {s['refinements']} refinement(s)"]
+    return "\n".join(lines)

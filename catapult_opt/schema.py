@@ -120,6 +120,24 @@ def _did_you_mean(word: str, options) -> str:
 
 POSITIVE = {"low": 0.0, "low_open": True}
 
+#: problem-file path of each design variable -> parameter of the model
+DESIGN_VARIABLES = {
+    "cords.count": "cord_count",
+    "catapult.brake_force": "brake_force",
+    "catapult.release_position": "release_position",
+    "uav.mass": "uav_mass",
+    "cords.stretch": "stretch",
+    "catapult.elevation": "elevation",
+}
+#: objective as written in a problem file -> (measure, maximise)
+OBJECTIVE_CHOICES = {
+    "minimise rail_length": ("rail_length", False),
+    "maximise uav.mass": ("uav_mass", True),
+    "minimise cords.count": ("cord_count", False),
+    "maximise efficiency": ("efficiency", True),
+    "minimise peak_acceleration": ("peak_acceleration", False),
+}
+
 SCHEMA = Section("A problem file.", {
     "name": Text("A label for reports.", default="catapult problem"),
     "fidelity": Choice(("paper",), "Model fidelity: 'paper' is the paper's eq. (32) as printed.",
@@ -156,6 +174,9 @@ SCHEMA = Section("A problem file.", {
         "free_length": Number("m", "b0, a cord's unstretched length.", **POSITIVE),
         "stretch": Number("-", "Start stretch as a fraction of b0 (0.8 = 80 %), within the "
                           "cord data's range.", **POSITIVE),
+        "max_stretch": Number("-", "The cord maker's limit on the stretch (fraction of b0); "
+                              "bounds cords.stretch, also as a design variable.", **POSITIVE,
+                              default=0.8, required=False),
         "curve": Custom("Force-elongation curves: a shipped name ('paper-d30'), or "
                         "{loading: ..., unloading: ...} each {points: [[m, N], ...]} or "
                         "{coefficients: {a1: N/m, a2: N/m^2, a3: N/m^3}}, with "
@@ -175,6 +196,21 @@ SCHEMA = Section("A problem file.", {
                                default=1.15, required=False),
         "max_rail_length": Number("m", "Longest rail the design may need.", **POSITIVE,
                                   required=False),
+    }, required=False),
+    "optimise": Section("Design optimisation (catapult-opt optimise).", {
+        "objective": Choice(tuple(OBJECTIVE_CHOICES), "What to optimise."),
+        "variables": Custom("Design variables, each '<path>: {min: .., max: ..}' in the key's "
+                            "own unit, the value given above being the first guess; paths: "
+                            + ", ".join(DESIGN_VARIABLES) + ".",
+                            "a mapping of path -> {min, max}", default={}),
+        "intervals": Custom("Shooting intervals per phase, {power_stroke: 12, inertial_run: 4,"
+                            " braking: 4}; refined by the verification when needed.",
+                            "a mapping of phase -> integer >= 2", default={}),
+        "substeps": Number("-", "RK4 steps per shooting interval.", low=1, high=50,
+                           integer=True, default=2, required=False),
+        "verify_tolerance": Number("-", "Largest relative difference allowed between the "
+                                   "NLP's figures and the simulation's.", low=1e-8,
+                                   high=0.05, default=1e-3, required=False),
     }, required=False),
     "simulation": Section("Numerical settings of the event-driven simulation.", {
         "step": Number("s", "Output grid spacing (and event bracket).", low=1e-5, high=0.05,

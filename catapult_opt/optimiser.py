@@ -1,0 +1,370 @@
+"""Design optimisation: design space, integer cord count, verified optimum.
+
+The requirements enter the NLP with non-negative slacks under an exact
+penalty, so every solve returns a design: one whose slacks vanish is
+feasible, and otherwise the slacks say which requirement fails and by how
+much.  A free cord count is searched exactly: the relaxation orders the
+counts, then every count in the allowed range is solved, each warm-started
+from its solved neighbour, and the best feasible one is re-simulated before
+it is reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dynamics import PARAMETERS, parameter_values
+from .performance import simulator_for
+from .problem import Problem, ProblemError
+from .schema import DESIGN_VARIABLES
+from .simulate import Simulator
+from .transcription import NO_LIMIT, SETTINGS, Grid, LaunchNLP, Solution, Structure
+from .verify import Verification, verify
+
+SLACK_WEIGHT = 1e3      # exact penalty on the scaled requirement violations
+FEASIBLE_SLACK = 1e-7   # scaled slack below which a solve meets its requirements
+MAX_REFINEMENTS = 3
+_NLPS: dict[Structure, LaunchNLP] = {}
+
+
+def nlp_for(structure: Structure) -> LaunchNLP:
+    """The NLP of a structure, built on first use and kept for the process."""
+    if structure not in _NLPS:
+        _NLPS[structure] = LaunchNLP(structure)
+    return _NLPS[structure]
+
+
+@dataclass(frozen=True)
+class DesignSpace:
+    """Free parameters with bounds and scales, in model units (elevation in rad)."""
+
+    free: tuple[str, ...]
+    paths: tuple[str, ...]
+    lower: dict
+    upper: dict
+    scale: np.ndarray
+
+    @classmethod
+    def of(cls, problem: Problem) -> DesignSpace:
+        paths = tuple(problem.optimisation.variables)
+        free = tuple(DESIGN_VARIABLES[path] for path in paths)
+        lower, upper = {}, {}
+        for path, name in zip(paths, free):
+            lo, hi = problem.optimisation.variables[path]
+            convert = math.radians if name == "elevation" else float
+            lower[name], upper[name] = convert(lo), convert(hi)
+        scale = np.array([max(abs(lower[n]), abs(upper[n])) or 1.0 for n in free])
+        return cls(free, paths, lower, upper, scale)
+
+    def fixing(self, name: str, value: float) -> tuple[dict, dict]:
+        """Bounds with one variable fixed."""
+        return {**self.lower, name: value}, {**self.upper, name: value}
+
+
+@dataclass
+class CountResult:
+    """The best design found for one cord count."""
+
+    count: int
+    solution: Solution
+    feasible: bool
+
+
+@dataclass
+class Search:
+    """Every solve of one optimisation: the relaxation and each cord count."""
+
+    relaxed: Solution
+    counts: list[CountResult]
+    structure: Structure | None = None
+    grid: Grid | None = None
+    objective_scale: float = 1.0
+
+
+@dataclass
+class OptimisationResult:
+    """The answer to an optimisation problem.
+
+    Attributes
+    ----------
+    design : dict
+        ``cord_count`` (int), ``brake_force`` (N), ``release_position`` (m),
+        ``uav_mass`` (kg), ``stretch`` (-), ``elevation`` (deg).
+    objective : float
+        The objective's value at the optimum, in its own unit.
+    rail_length : float
+        Rail the design needs, m.
+    feasible : bool
+        A design meeting every requirement was found and verified.
+    feasible_counts : dict
+        Cord count -> objective, for every count that can meet the requirements.
+    verified : Verification or None
+        The re-simulation of the reported design.
+    solver : dict
+        Iterations, time, number of solves, build time, grid, refinements.
+    diagnosis : list of str
+        For an infeasible problem: which requirement fails and by how much.
+    """
+
+    problem: Problem
+    design: dict
+    objective: float
+    rail_length: float
+    feasible: bool
+    feasible_counts: dict
+    verified: Verification | None
+    solver: dict
+    diagnosis: list[str] = field(default_factory=list)
+    solution: Solution | None = None
+    search: Search | None = None
+
+    @property
+    def count_designs(self) -> dict:
+        """Cord count -> the best design the NLP found for it, for every feasible count."""
+        if self.search is None:
+            return {}
+        return {r.count: _design(r.solution.figures["parameters"]) for r in self.search.counts
+                if r.feasible}
+
+    def to_dict(self) -> dict:
+        o = self.problem.optimisation
+        return {
+            "problem": self.problem.name, "fidelity": self.problem.fidelity,
+            "objective": {"name": o.objective, "value": self.objective},
+            "design": self.design, "rail_length": self.rail_length,
+            "feasible": self.feasible,
+            "feasible_counts": {str(k): v for k, v in self.feasible_counts.items()},
+            "verified": self.verified.to_dict() if self.verified else None,
+            "solver": self.solver, "diagnosis": self.diagnosis,
+        }
+
+
+class Optimiser:
+    """Solves optimisation problems, keeping NLPs and simulators between calls."""
+
+    def __init__(self):
+        self._simulators: dict = {}
+        self.solves = 0
+        self.iterations = 0
+        self.solve_time = 0.0
+
+    def simulator(self, problem: Problem) -> Simulator:
+        key = (problem.fidelity, problem.simulation)
+        if key not in self._simulators:
+            self._simulators[key] = simulator_for(problem)
+        return self._simulators[key]
+
+    # -- one structure ---------------------------------------------------------
+    def _settings(self, problem: Problem, objective_scale: float, weight: float) -> np.ndarray:
+        req, uav = problem.requirements, problem.launcher.uav
+        values = {"max_acceleration": req.max_acceleration, "stall_margin": req.stall_margin,
+                  "stall_speed": uav.stall_speed or 0.0,
+                  "max_lift_coefficient": uav.max_lift_coefficient or 1.0,
+                  "max_rail_length": req.max_rail_length or NO_LIMIT,
+                  "objective_scale": objective_scale, "objective_weight": weight,
+                  "slack_weight": SLACK_WEIGHT}
+        return np.array([values[name] for name in SETTINGS])
+
+    def _solve(self, nlp: LaunchNLP, parameters, bounds, cold: _ColdStart,
+               warm: Solution | None = None) -> Solution:
+        """Solve from ``warm`` (a neighbouring solution) or cold.
+
+        A warm start that fails is retried cold, from the simulated guess,
+        before the solve counts as failed.
+        """
+        if warm is not None and warm.success:
+            sol = nlp.solve(parameters, bounds, warm.w, (warm.lam_x, warm.lam_g))
+            self._count(sol)
+            if sol.success:
+                return sol
+        sol = nlp.solve(parameters, bounds, cold.w0())
+        self._count(sol)
+        return sol
+
+    def _count(self, sol: Solution) -> None:
+        self.solves += 1
+        self.iterations += sol.iterations
+        self.solve_time += sol.time
+
+    @staticmethod
+    def _slack(nlp: LaunchNLP, sol: Solution) -> float:
+        s = nlp.block(sol.w, "slack")
+        return float(s[0] / 10 + s[1] / 30 + s[2] / 10)
+
+    def _search(self, problem, space, nlp, parameters, cold, warm: Search | None) -> Search:
+        """Solve every allowed cord count (or the one design) and classify each."""
+        bounds = nlp.bounds(space.lower, space.upper, space.scale)
+        relaxed = self._solve(nlp, parameters, bounds, cold, warm and warm.relaxed)
+        if "cord_count" not in space.free:
+            n = problem.launcher.cords.count
+            return Search(relaxed, [self._classify(nlp, n, relaxed)])
+        lo, hi = int(space.lower["cord_count"]), int(space.upper["cord_count"])
+        j = space.free.index("cord_count")
+        centre = nlp.block(relaxed.w, "design")[j] * space.scale[j] if relaxed.success \
+            else problem.launcher.cords.count
+        previous = {r.count: r.solution for r in warm.counts} if warm else {}
+        done: dict[int, Solution] = {}
+        results = []
+        for n in sorted(range(lo, hi + 1), key=lambda n: (abs(n - centre), n)):
+            near = min(done, key=lambda m: abs(m - n), default=None)
+            start = previous.get(n) or (done[near] if near is not None else relaxed)
+            sol = self._solve(nlp, parameters, nlp.bounds(*space.fixing("cord_count", n),
+                                                          space.scale), cold, start)
+            if sol.success:
+                done[n] = sol
+            results.append(self._classify(nlp, n, sol))
+        return Search(relaxed, sorted(results, key=lambda r: r.count))
+
+    def _classify(self, nlp: LaunchNLP, count: int, sol: Solution) -> CountResult:
+        return CountResult(count, sol, sol.success and self._slack(nlp, sol) < FEASIBLE_SLACK)
+
+    # -- the whole problem -----------------------------------------------------
+    def optimise(self, problem: Problem, warm: OptimisationResult | None = None
+                 ) -> OptimisationResult:
+        """Optimise the problem's design; verify the answer by simulation.
+
+        Parameters
+        ----------
+        problem : Problem
+            A problem with an ``optimise`` section.
+        warm : OptimisationResult, optional
+            The result of a neighbouring problem of the same structure (a
+            sweep's previous point): every solve starts from its solutions.
+        """
+        o = problem.optimisation
+        if o is None:
+            raise ProblemError(problem.source, ["optimise: missing section; add "
+                                                "optimise.objective and optimise.variables"])
+        space = DesignSpace.of(problem)
+        p0 = parameter_values(problem.launcher)
+        simulator = self.simulator(problem)
+        grid = Grid(*o.intervals, o.substeps)
+        if warm is not None and warm.search is not None:
+            grid = warm.search.grid
+        start = (self.solves, self.iterations, self.solve_time)
+        build_time, refinements = 0.0, 0
+        while True:
+            structure = Structure(problem.fidelity, space.free, o.measure, o.maximise,
+                                  problem.launcher.uav.stall_speed is None, grid)
+            if warm is not None and (warm.search is None or warm.search.structure != structure):
+                warm = None
+            built = structure not in _NLPS
+            nlp = nlp_for(structure)
+            build_time += nlp.build_time if built else 0.0
+            cold = _ColdStart(nlp, simulator, p0, space.scale)
+            if warm is not None:
+                scale = warm.search.objective_scale
+            else:
+                figures0 = nlp.figures(cold.w0(), np.concatenate(
+                    [p0, space.scale, self._settings(problem, 1.0, 1.0)]))
+                scale = max(abs(_measure(o.measure, figures0)), 1e-3)
+            parameters = np.concatenate([p0, space.scale, self._settings(problem, scale, 1.0)])
+            search = self._search(problem, space, nlp, parameters, cold,
+                                  warm.search if warm is not None else None)
+            search.structure, search.grid, search.objective_scale = structure, grid, scale
+            feasible = [r for r in search.counts if r.feasible]
+            if not feasible:
+                break
+            best = min(feasible, key=lambda r: (-1 if o.maximise else 1)
+                       * _measure(o.measure, r.solution.figures))
+            check = verify(problem, best.solution.figures["parameters"], best.solution.figures,
+                           simulator, o.verify_tolerance)
+            if check.ok or refinements == MAX_REFINEMENTS:
+                break
+            grid, refinements, warm = grid.refined(), refinements + 1, None
+        stats = {"solves": self.solves - start[0], "iterations": self.iterations - start[1],
+                 "time": self.solve_time - start[2], "build_time": build_time,
+                 "grid": {"intervals": list(grid.intervals), "substeps": grid.substeps},
+                 "refinements": refinements}
+        if not feasible:
+            return self._infeasible(problem, nlp, search, simulator, stats)
+        sol = best.solution
+        return OptimisationResult(
+            problem, _design(sol.figures["parameters"]), _measure(o.measure, sol.figures),
+            sol.figures["rail_length"], check.ok,
+            {r.count: _measure(o.measure, r.solution.figures) for r in feasible},
+            check, stats, [] if check.ok else check.problems, sol, search)
+
+    def _infeasible(self, problem, nlp, search, simulator, stats) -> OptimisationResult:
+        """The least-violation design, simulated, and what it fails by."""
+        solved = [r for r in search.counts if r.solution.success] or search.counts
+        sol = min(solved, key=lambda r: self._slack(nlp, r.solution)).solution
+        p = sol.figures["parameters"]
+        check = verify(problem, p, sol.figures, simulator, problem.optimisation.verify_tolerance)
+        lines = diagnose(problem, check, sol.success)
+        return OptimisationResult(problem, _design(p), _measure(problem.optimisation.measure,
+                                                                 sol.figures),
+                                  sol.figures["rail_length"], False, {}, check, stats, lines,
+                                  sol, search)
+
+
+class _ColdStart:
+    """The initial guess from a simulation of the problem's own design, made when needed."""
+
+    def __init__(self, nlp: LaunchNLP, simulator: Simulator, p0: np.ndarray, scale):
+        self._args, self._w0 = (nlp, simulator, p0, scale), None
+
+    def w0(self) -> np.ndarray:
+        if self._w0 is None:
+            nlp, simulator, p0, scale = self._args
+            self._w0 = nlp.initial_guess(simulator.run(p0), p0, scale)
+        return self._w0
+
+
+def diagnose(problem: Problem, check: Verification, converged: bool) -> list[str]:
+    """In the engineer's terms: which requirement cannot be met, and by how much."""
+    perf, req = check.performance, problem.requirements
+    lines = ["no design within the bounds meets every requirement; at the best design "
+             "found (re-simulated):"]
+    if not converged:
+        lines.append("(the solver did not converge; these are the figures of its last design)")
+    if perf.failure:
+        lines.append(f"the launch fails: {perf.failure}")
+    m = perf.margins
+    if m["acceleration"] < 0:
+        lines.append(f"peak acceleration {perf.peak_acceleration_g:.2f} g exceeds the "
+                     f"{req.max_acceleration:g} g limit by {-m['acceleration']:.2f} g")
+    if m["release_speed"] < 0:
+        need = req.stall_margin * perf.stall_speed
+        lines.append(f"release speed {perf.release_speed:.2f} m/s is {-m['release_speed']:.2f}"
+                     f" m/s short of the {need:.2f} m/s needed ({req.stall_margin:g} x "
+                     f"v_stall {perf.stall_speed:.2f} m/s)")
+    if m.get("rail_length", 0.0) < 0:
+        lines.append(f"the rail needed, {perf.rail_length:.3f} m, is {-m['rail_length']:.3f} m"
+                     f" longer than the {req.max_rail_length:g} m allowed")
+    if len(lines) == 1:
+        lines.append("every requirement holds in the simulation, but the NLP could not "
+                     "confirm it; try a finer grid (optimise.intervals)")
+    return lines
+
+
+def _measure(measure: str, figures: dict) -> float:
+    """The objective's value in its own unit from a figures dict."""
+    p = figures["parameters"]
+    if measure == "uav_mass":
+        return float(p[PARAMETERS.index("uav_mass")])
+    if measure == "cord_count":
+        return float(p[PARAMETERS.index("cord_count")])
+    if measure == "peak_acceleration":
+        return figures["peak_acceleration_g"]
+    return figures[measure]
+
+
+def _design(p: np.ndarray) -> dict:
+    """The design vector in the problem file's units."""
+    v = dict(zip(PARAMETERS, map(float, p)))
+    return {"cord_count": int(round(v["cord_count"])), "brake_force": v["brake_force"],
+            "release_position": v["release_position"], "uav_mass": v["uav_mass"],
+            "stretch": v["stretch"], "elevation": math.degrees(v["elevation"])}
+
+
+_DEFAULT = Optimiser()
+
+
+def optimise(problem: Problem, warm: OptimisationResult | None = None,
+             optimiser: Optimiser | None = None) -> OptimisationResult:
+    """Optimise a problem's design (see `Optimiser.optimise`)."""
+    return (optimiser or _DEFAULT).optimise(problem, warm)
