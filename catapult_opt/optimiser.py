@@ -122,6 +122,13 @@ class OptimisationResult:
     search: Search | None = None
 
     @property
+    def failed_counts(self) -> dict:
+        """Cord count -> IPOPT's status, for counts whose solve did not converge."""
+        if self.search is None:
+            return {}
+        return {r.count: r.solution.status for r in self.search.counts if not r.solution.success}
+
+    @property
     def count_designs(self) -> dict:
         """Cord count -> the best design the NLP found for it, for every feasible count."""
         if self.search is None:
@@ -137,6 +144,7 @@ class OptimisationResult:
             "design": self.design, "rail_length": self.rail_length,
             "feasible": self.feasible,
             "feasible_counts": {str(k): v for k, v in self.feasible_counts.items()},
+            "failed_counts": {str(k): v for k, v in self.failed_counts.items()},
             "verified": self.verified.to_dict() if self.verified else None,
             "solver": self.solver, "diagnosis": self.diagnosis,
         }
@@ -172,16 +180,19 @@ class Optimiser:
                warm: Solution | None = None) -> Solution:
         """Solve from ``warm`` (a neighbouring solution) or cold.
 
-        A warm start that fails is retried cold, from the simulated guess,
-        before the solve counts as failed.
+        A warm start that fails is retried cold from the simulated guess, and
+        that from a straight-line guess, before the solve counts as failed.
         """
         if warm is not None and warm.success:
             sol = nlp.solve(parameters, bounds, warm.w, (warm.lam_x, warm.lam_g))
             self._count(sol)
             if sol.success:
                 return sol
-        sol = nlp.solve(parameters, bounds, cold.w0())
-        self._count(sol)
+        for w0 in (cold.w0(), cold.crude()):
+            sol = nlp.solve(parameters, bounds, w0)
+            self._count(sol)
+            if sol.success:
+                break
         return sol
 
     def _count(self, sol: Solution) -> None:
@@ -312,6 +323,11 @@ class _ColdStart:
             nlp, simulator, p0, scale = self._args
             self._w0 = nlp.initial_guess(simulator.run(p0), p0, scale)
         return self._w0
+
+    def crude(self) -> np.ndarray:
+        """A straight-line guess through the phases, independent of any simulation."""
+        nlp, _, p0, scale = self._args
+        return nlp.initial_guess(None, p0, scale)
 
 
 def diagnose(problem: Problem, check: Verification, converged: bool) -> list[str]:

@@ -155,6 +155,9 @@ def load_problem(name_or_path: str | Path) -> Problem:
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
         what = getattr(err, "problem", None) or str(err)
         raise ProblemError(str(path), [f"{where}YAML syntax error: {what}"]) from None
+    if document is None:
+        raise ProblemError(str(path), ["the file is empty; expected a problem (see the "
+                                       "README's problem-file reference)"])
     return from_dict(document, str(path))
 
 

@@ -158,9 +158,12 @@ def optimisation_report(result) -> str:
         feasible = result.feasible_counts
         lines += ["", "Cord counts that meet the requirements, with the objective:"]
         lines += [f"  {n:>3} cords: {v:.6g} {unit}" for n, v in sorted(feasible.items())]
-        others = [n for n in range(int(lo), int(hi) + 1) if n not in feasible]
+        failed = result.failed_counts
+        others = [n for n in range(int(lo), int(hi) + 1) if n not in feasible and n not in failed]
         if others:
             lines.append(f"  cannot meet them: {_ranges(others)} cords")
+        for n, status in sorted(failed.items()):
+            lines.append(f"  {n:>3} cords: the solver failed ({status})")
     check = result.verified
     if check is not None:
         tol = o.verify_tolerance

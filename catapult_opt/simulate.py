@@ -172,7 +172,8 @@ class Simulator:
         segment: Segment | None = LAUNCH
         failure = None
         drive, hold = self.dynamics.static_balance(x0, p, aboard=True)
-        if drive > -hold:
+        if drive > -hold:  # the trolley never moves: one sample at the start
+            samples.add(t, y, w, LAUNCH)
             segment = None
             failure = "the cords cannot overcome friction and gravity at the start"
         while segment is not None:
@@ -188,7 +189,10 @@ class Simulator:
             if not fired:
                 t, y, w = samples.pop()
             if t > self.max_time:
-                failure = f"the trolley has not come to rest after {self.max_time:g} s"
+                failure = (f"the trolley has not come to rest after {self.max_time:g} s"
+                           if not segment.mode.aboard else
+                           f"the UAV is not released within {self.max_time:g} s (the "
+                           f"trolley is still in the {segment.phase} at x = {y[0]:.3f} m)")
                 break
             if not fired:
                 continue
