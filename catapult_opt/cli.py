@@ -7,6 +7,7 @@ fails, solver failure), 2 bad input.  No traceback unless ``--debug``.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -18,9 +19,19 @@ class UsageError(Exception):
 
 
 def _check_output(out: str | None, problem_path: Path) -> None:
-    """Refuse to write an output over the problem file itself."""
-    if out and Path(out).resolve() == problem_path.resolve():
+    """Refuse, before any work, an output that would overwrite the problem or cannot be written."""
+    if not out:
+        return
+    target = Path(out)
+    if target.resolve() == problem_path.resolve():
         raise UsageError(f"output {out} is the problem file itself; choose another path")
+    if target.is_dir():
+        raise UsageError(f"output {out} is a directory; expected a file name")
+    parent = target.resolve().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not os.access(parent, os.W_OK):
+        raise UsageError(f"output {out}: directory {parent} is not writable")
 
 
 def cmd_simulate(args) -> int:

@@ -112,26 +112,37 @@ class Simulator:
             return -direction * (y[0] - target)
         return direction * y[1]
 
-    def _locate(self, segment, event, y0, p, span) -> tuple[float, np.ndarray, np.ndarray]:
-        """Time after ``y0`` (within ``span`` s) at which ``event`` happens, with state and work."""
+    def _locate(self, segment, event, y0, y1, p, span) -> tuple[float, np.ndarray, np.ndarray]:
+        """Time after ``y0`` (``y1`` is ``span`` s later) at which ``event`` happens.
+
+        The cubic Hermite interpolant of the event indicator between the two
+        grid points gives the first guess; Newton's method on the integrated
+        state (safeguarded by bisection) then converges in one or two steps.
+        Returns the time offset, the state and the work done up to it.
+        """
         one = self._integrator(segment)[1]
         rhs = self.dynamics.rhs(segment.mode)
         direction = segment.mode.direction
+
+        def slope(y):
+            ydot = np.asarray(rhs(y, p)).ravel()
+            return -direction * ydot[0] if event[0] == "x" else direction * ydot[1]
+
         lo, hi = 0.0, span
-        h = span / 2
+        h = _hermite_root(self._indicator(event, y0, direction), slope(y0),
+                          self._indicator(event, y1, direction), slope(y1), span)
         for _ in range(60):
             out = one(x0=y0, p=np.append(p, h))
             y = np.asarray(out["xf"]).ravel()
             g = self._indicator(event, y, direction)
-            if abs(g) < 1e-13 * (1 + abs(y[0])):
+            if abs(g) < 1e-12 * (1 + abs(y[0])):
                 break
             if g > 0:
                 lo = h
             else:
                 hi = h
-            ydot = np.asarray(rhs(y, p)).ravel()
-            slope = -direction * ydot[0] if event[0] == "x" else direction * ydot[1]
-            newton = h - g / slope if slope != 0 else np.nan
+            s = slope(y)
+            newton = h - g / s if s != 0 else np.nan
             h = newton if lo < newton < hi else (lo + hi) / 2
             if hi - lo < 1e-15:
                 break
@@ -197,7 +208,8 @@ class Simulator:
             if not fired:
                 continue
             # locate each event that fired in this step; the earliest wins
-            located = [(self._locate(segment, ev[i], grid_y[:, k], p, self.step), i)
+            located = [(self._locate(segment, ev[i], grid_y[:, k], grid_y[:, k + 1], p,
+                                     self.step), i)
                        for c, i in fired if c == k]
             (h, y, dw), i = min(located, key=lambda item: item[0][0])
             t, w = t + k * self.step + h, grid_w[:, k] + dw
@@ -225,6 +237,24 @@ class Simulator:
         if abs(drive) <= hold:  # static friction holds the trolley
             return None, [label, "rest"], None
         return after_turning_point(float(y[0]), 1 if drive > 0 else -1), [label], None
+
+
+def _hermite_root(g0: float, d0: float, g1: float, d1: float, span: float) -> float:
+    """Root in (0, span) of the cubic Hermite interpolant of g (g0 > 0 >= g1)."""
+    def g(t):
+        s = t / span
+        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+        h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+        return h00 * g0 + h10 * span * d0 + h01 * g1 + h11 * span * d1
+
+    lo, hi = 0.0, span
+    for _ in range(50):  # bisection on a polynomial: cheap and certain
+        mid = (lo + hi) / 2
+        if g(mid) > 0:
+            lo = mid
+        else:
+            hi = mid
+    return (lo + hi) / 2
 
 
 class _Samples:

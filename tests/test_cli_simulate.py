@@ -71,3 +71,9 @@ def test_output_over_the_problem_file_is_refused(tmp_path):
     r = run_cli("simulate", str(problem), "--json", str(problem))
     assert r.returncode == 2 and "problem file itself" in r.stderr
     assert problem.read_text() == before
+
+
+def test_output_that_is_a_directory_is_refused_before_any_work(tmp_path):
+    r = run_cli("simulate", "paper_example", "--json", str(tmp_path))
+    assert r.returncode == 2 and "is a directory" in r.stderr
+    assert r.stdout == ""  # refused before simulating
