@@ -226,11 +226,6 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
     if cords["stretch"] > cords["max_stretch"]:
         errors.append(f"cords.stretch = {cords['stretch']!r}: beyond the cord maker's limit "
                       f"cords.max_stretch = {cords['max_stretch']!r}")
-    elevation = cat["elevation"]
-    if 0 < elevation < 1.0:
-        errors.append(f"catapult.elevation = {elevation!r}: elevation is in degrees; this "
-                      f"looks like radians ({elevation * 57.29578:.1f} deg); expected a "
-                      "number in [1, 90) (deg)")
     optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
     if errors:
         return None  # type: ignore[return-value]

@@ -24,6 +24,8 @@ class Number:
     integer: bool = False
     default: float | None = None
     required: bool = True
+    #: a value in range that is probably a unit slip: (below, message with {value})
+    suspicious_below: tuple[float, str] | None = None
 
     def describe_range(self) -> str:
         kind = "an integer" if self.integer else "a number"
@@ -48,7 +50,11 @@ class Number:
         lo, hi = self.low, self.high
         lo_bad = lo is not None and (value <= lo if self.low_open else value < lo)
         hi_bad = hi is not None and (value >= hi if self.high_open else value > hi)
-        return f"expected {expected}" if lo_bad or hi_bad else None
+        if lo_bad or hi_bad:
+            return f"expected {expected}"
+        if self.suspicious_below and value < self.suspicious_below[0]:
+            return self.suspicious_below[1].format(value=value)
+        return None
 
 
 @dataclass(frozen=True)
@@ -158,8 +164,11 @@ SCHEMA = Section("A problem file.", {
     }),
     "catapult": Section("Rail, trolley, rope and brake.", {
         "trolley_mass": Number("kg", "Launch trolley mass m_LT.", **POSITIVE),
-        "elevation": Number("deg", "Rail elevation alpha, in degrees (the paper's range is 7-20).",
-                            low=0.0, high=90.0, low_open=True, high_open=True),
+        "elevation": Number("deg", "Rail elevation alpha, in degrees (the paper's range is 7-20); "
+                            "a value below 1 is taken for radians and refused.",
+                            low=0.0, high=90.0, low_open=True, high_open=True,
+                            suspicious_below=(1.0, "elevation is in degrees; {value} looks like "
+                                              "radians; expected a number in [1, 90) (deg)")),
         "friction": Number("-", "Sliding friction coefficient mu of trolley and brake.",
                            low=0.0, high=1.0, high_open=True),
         "pulley_offset": Number("m", "d: distance of pulley (9) from the rail at position (1).",
