@@ -9,6 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from .cords import CordModel  # noqa: E402
 from .phases import PHASES  # noqa: E402
@@ -132,8 +133,9 @@ def count_figure(feasible_counts: dict, bounds: tuple[float, float], objective: 
     if infeasible:
         ax.plot([], [], "s", color="#f2d7d5", label="cannot meet the requirements")
     ax.set_xlim(lo - 0.5, hi + 0.5)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("cord count n")
-    ax.set_ylabel(f"{objective.split(' ', 1)[1]} ({unit})")
+    ax.set_ylabel(f"{objective.split(' ', 1)[1].replace('_', ' ')} ({unit})")
     ax.set_title(f"{objective} for each cord count")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
