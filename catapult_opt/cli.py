@@ -57,6 +57,7 @@ def cmd_simulate(args) -> int:
 
 def cmd_optimise(args) -> int:
     from .optimiser import optimise
+    from .performance import simulator_for
     from .plots import count_figure, launch_figures
     from .report import OBJECTIVE_UNITS, optimisation_report, write_json
 
@@ -71,9 +72,11 @@ def cmd_optimise(args) -> int:
     if args.json:
         write_json(args.json, result.to_dict())
         print(f"\nwrote {args.json}")
-    if args.plots and result.verified is not None:
+    if args.plots and result.solution is not None:
         o = problem.optimisation
-        files = launch_figures(result.verified.trajectory, problem.launcher.cords.model,
+        # the verification stops at the farthest point; the figures go on to rest
+        trajectory = simulator_for(problem).run(result.solution.figures["parameters"])
+        files = launch_figures(trajectory, problem.launcher.cords.model,
                                args.plots, problem.requirements.max_acceleration)
         if "cords.count" in o.variables:
             files.append(count_figure(result.feasible_counts, o.variables["cords.count"],

@@ -172,8 +172,17 @@ class Simulator:
         return (np.column_stack([y, ys]),
                 w[:, None] + np.column_stack([np.zeros(len(FORCES)), qs]))
 
-    def run(self, p: np.ndarray) -> Trajectory:
-        """Simulate one launch from the parameter vector ``p``."""
+    def run(self, p: np.ndarray, until: str | None = None) -> Trajectory:
+        """Simulate one launch from the parameter vector ``p``.
+
+        Parameters
+        ----------
+        p : numpy.ndarray
+            Parameter vector (see `dynamics.PARAMETERS`).
+        until : str, optional
+            Stop at the first event of this kind (e.g. ``"farthest"``, point (3))
+            instead of at rest.
+        """
         p = np.asarray(p, dtype=float)
         x0 = float(start_position(Params(p), self.dynamics.fidelity))
         release_position = float(Params(p).release_position)
@@ -221,6 +230,8 @@ class Simulator:
             segment, labels, failure = self._next(segment, kind, y, p)
             events += [{"t": t, "x": float(y[0]), "v": float(y[1]), "kind": label,
                         "phase": phase} for label in labels]
+            if until in labels:
+                break
         return samples.trajectory(self.dynamics, p, events, failure, x0)
 
     def _next(self, segment: Segment, kind: str, y: np.ndarray, p: np.ndarray):

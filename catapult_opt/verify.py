@@ -4,6 +4,13 @@ A design is verified when the simulation, at tight tolerance and with events
 located exactly, agrees with the NLP's figures to a relative tolerance and
 meets every requirement (to the same tolerance), with the acceleration limit
 checked on the simulation's dense output rather than on shooting nodes only.
+
+The simulation runs through release and braking to the farthest point (3),
+which fixes every requirement: later swings cannot reach further, because
+after release friction and the brake only take energy out, and past position
+(1) both the cords and gravity pull the trolley back (its potential grows
+monotonically with the distance past (1)), so each later turning point on that
+side lies nearer (1) than (3).
 """
 
 from __future__ import annotations
@@ -53,7 +60,7 @@ class Verification:
 def verify(problem: Problem, p: np.ndarray, nlp_figures: dict, simulator: Simulator,
            tolerance: float) -> Verification:
     """Simulate the design ``p`` and compare with the NLP's ``nlp_figures``."""
-    trajectory = simulator.run(p)
+    trajectory = simulator.run(p, until="farthest")
     perf = evaluate(trajectory, problem, p)
     problems = []
     if perf.failure:

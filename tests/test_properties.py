@@ -1,3 +1,4 @@
+# derandomized: CI runs the very examples seen here; widen max_examples to explore
 """Property-based tests (hypothesis): valid problems balance energy; mutations never crash."""
 
 import copy
@@ -37,7 +38,8 @@ valid_problems = st.fixed_dictionaries({
 })
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=40, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(valid_problems)
 def test_random_valid_problems_balance_their_energy(doc):
     problem = from_dict({"name": "random", **doc})
@@ -49,6 +51,11 @@ def test_random_valid_problems_balance_their_energy(doc):
         e = perf.energy
         assert abs(e.residual) <= 1e-3 * e.supplied   # the issue's bound: 0.1 %
         assert perf.release_speed > 0
+        # the verification stops at point (3): no later swing may reach further (without
+        # friction or brake a swing may come back to it, up to the integration error)
+        farthest = trajectory.event("farthest")
+        if farthest is not None:
+            assert np.min(trajectory.x) >= farthest["x"] - 1e-6
     else:  # a launch too weak to release says so, in words
         assert any(words in perf.failure for words in
                    ("stops at", "cannot overcome", "not released within"))
@@ -90,7 +97,8 @@ def mutations(draw):
     return doc
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow,
                                                                  HealthCheck.function_scoped_fixture])
 @given(mutations())
 def test_mutated_files_never_crash(tmp_path, capsys, doc):
