@@ -20,11 +20,32 @@ with r = sqrt(x^2 + d^2), s = sign(v), Fe(x) = n F1(x/2) on the lower
 (unloading) curve for x > 0 and n G1(x/2) on the upper (loading) curve for
 x < 0, eq. (29); the paper's drag term, written +Cx rho A v^2/(2M), equals the
 one here whenever the UAV is aboard (v < 0).
+
+Fidelity ``full`` applies the corrections of `CORRECTIONS`, each switchable
+(``full[rope_geometry,mirror]`` names the ones that are on; ``full`` is all
+of them, ``full[]`` none, which is the paper's model exactly):
+
+    rope_geometry   x1 = (r - d)/2 + e_pre b0 instead of x/2; start x0 from it
+    hysteresis      loading curve while the cords stretch (x v > 0), unloading
+                    while they contract, instead of by the sign of x
+    rope_friction   -mu S sin(beta) sign(v), S = Fe/2: opposes the motion
+    mirror          for x < 0 the cord force is the mirror, -n G1(x1)
+    thrust_decay    T = T0 (1 - |v|/v_S), eq. (20), when v_S is given
+    effective_mass  slider, pulleys, rope and cords: M(x) x'' + M'(x) v^2/2 = F
+    atmosphere      rho from the ISA troposphere at environment.altitude
+                    (applied when the problem is loaded; see `problem`)
+
+The cords can only pull: their tension n F(x1) is a polynomial of the
+elongation, and x1 >= e_pre b0 >= 0 for every x under the rope geometry
+(r >= d), and x1 = |x|/2 >= 0 under the mirror, so it is never evaluated at
+a negative (slack) elongation; `problem` rejects e_pre < 0 and cord curves
+that are negative on their range.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import casadi as ca
 import numpy as np
@@ -51,6 +72,11 @@ PARAMETERS = (
     "pulley_offset",     # d, m
     "gravity",           # g, m/s^2
     "release_position",  # x at release, m
+    # used by fidelity full only (zero leaves the paper's model unchanged)
+    "pre_stretch",       # e_pre, cords' elongation at position (1), fraction of b0
+    "thrust_decay",      # 1/v_S, s/m; 0: constant thrust
+    "slider_speed_mass", # kg moving at the slider's speed: slider, pulley, cords/3, I/R^2
+    "rope_speed_mass",   # kg moving at the rope's speed: running rope, I/R^2 of pulley 9
 )
 INDEX = {name: i for i, name in enumerate(PARAMETERS)}
 
@@ -58,7 +84,43 @@ INDEX = {name: i for i, name in enumerate(PARAMETERS)}
 FORCES = ("cords", "rope_friction", "thrust", "gravity", "rail_friction",
           "lift_friction", "drag", "brake")
 
-FIDELITIES = ("paper",)
+FIDELITIES = ("paper", "full")
+
+#: The corrections of fidelity ``full``, each switchable on its own.
+CORRECTIONS = ("rope_geometry", "hysteresis", "rope_friction", "mirror", "thrust_decay",
+               "effective_mass", "atmosphere")
+
+
+def fidelity_name(base: str, corrections=CORRECTIONS) -> str:
+    """The canonical fidelity string: ``paper``, ``full`` or ``full[a,b]``.
+
+    A string keeps fidelities hashable and printable, so simulators and NLPs
+    are cached per set of corrections with no change to their code.
+    """
+    if base == "paper":
+        return "paper"
+    on = [c for c in CORRECTIONS if c in set(corrections)]
+    return "full" if len(on) == len(CORRECTIONS) else f"full[{','.join(on)}]"
+
+
+@cache
+def corrections_of(fidelity: str) -> frozenset:
+    """The corrections a fidelity string switches on (``paper``: none)."""
+    if fidelity == "paper":
+        return frozenset()
+    if fidelity == "full":
+        return frozenset(CORRECTIONS)
+    if fidelity.startswith("full[") and fidelity.endswith("]"):
+        names = [c for c in fidelity[5:-1].split(",") if c]
+        unknown = set(names) - set(CORRECTIONS)
+        if not unknown:
+            return frozenset(names)
+    raise ValueError(f"unknown fidelity {fidelity!r}; expected 'paper', 'full' or "
+                     f"'full[...]' with corrections from {CORRECTIONS}")
+
+
+def _on(fidelity: str, correction: str) -> bool:
+    return correction in corrections_of(fidelity)
 
 
 @dataclass(frozen=True)
@@ -81,6 +143,9 @@ class Mode:
 
     def branch(self, fidelity: str) -> str:
         """Which cord curve acts: ``"loading"`` or ``"unloading"``."""
+        if _on(fidelity, "hysteresis"):
+            # the elongation grows with |x|, so it grows while x and v share a sign
+            return "loading" if self.side * self.direction > 0 else "unloading"
         # The paper picks the branch by the sign of x, eq. (29).
         return "unloading" if self.side > 0 else "loading"
 
@@ -97,11 +162,25 @@ def parameter_values(launcher: Launcher) -> np.ndarray:
         "reference_area": u.reference_area, "air_density": e.air_density,
         "pulley_offset": c.pulley_offset, "gravity": e.gravity,
         "release_position": c.release_position,
+        "pre_stretch": k.pre_stretch,
+        "thrust_decay": 0.0 if u.thrust_zero_speed is None else 1.0 / u.thrust_zero_speed,
+        # a pulley of inertia I whose rim runs at speed w stores I/R^2 w^2 / 2:
+        # the travelling pulley's rim runs at the slider's speed relative to its
+        # axle, pulley (9)'s at the rope's; a cord fixed at one end stores a third
+        # of its mass at its free end's speed
+        "slider_speed_mass": (c.slider_mass + c.travelling_pulley_mass + k.mass / 3
+                              + _rotor(c.travelling_pulley_inertia, c.travelling_pulley_radius)),
+        "rope_speed_mass": c.rope_mass + _rotor(c.fixed_pulley_inertia, c.fixed_pulley_radius),
     }
     for branch, prefix in (("loading", "load"), ("unloading", "unload")):
         for i, a in enumerate(curves[branch], start=1):
             values[f"{prefix}_a{i}"] = a
     return np.array([float(values[name]) for name in PARAMETERS])
+
+
+def _rotor(inertia: float, radius: float | None) -> float:
+    """I / R^2 in kg: a pulley's inertia as a mass at its rim's speed."""
+    return 0.0 if inertia == 0.0 else inertia / radius**2
 
 
 class Params:
@@ -117,22 +196,80 @@ class Params:
 def start_position(p: Params, fidelity: str):
     """x0 in m: where the trolley starts, with the cords at the start stretch.
 
-    The 2:1 reeving moves the trolley twice as far as the slider, eq. (12).
+    The 2:1 reeving moves the trolley twice as far as the slider, eq. (12);
+    under the rope geometry the rope length sqrt(x^2 + d^2) - d is what
+    the slider's travel doubles, counted from the pre-stretch at x = 0.
     """
+    if _on(fidelity, "rope_geometry"):
+        d = p.pulley_offset
+        return ca.sqrt((2 * (p.stretch - p.pre_stretch) * p.free_length + d) ** 2 - d**2)
     return 2 * p.stretch * p.free_length
 
 
 def moving_mass(p: Params, mode: Mode):
-    """Mass in kg accelerated with the trolley."""
+    """Mass in kg of the trolley (and the UAV while aboard), at the trolley's speed."""
     return p.uav_mass + p.trolley_mass if mode.aboard else p.trolley_mass
 
 
+def rope_speed_ratio_squared(x, p: Params, fidelity: str):
+    """(rope speed / trolley speed)^2 and its derivative in x (1/m).
+
+    The rope runs at dr/dt = (x / r) v under the rope geometry, at |v| with
+    the paper's x1 = x/2.
+    """
+    if not _on(fidelity, "rope_geometry"):
+        return 1.0, 0.0
+    d2 = p.pulley_offset**2
+    r2 = x**2 + d2
+    return x**2 / r2, 2 * x * d2 / r2**2
+
+
+def effective_mass(x, p: Params, mode: Mode, fidelity: str):
+    """M(x) and M'(x): kinetic energy = M(x) v^2 / 2, in kg and kg/m.
+
+    The slider, the travelling pulley and the cords move at half the rope's
+    speed (the 2:1 reeving), so their masses count a quarter.
+    """
+    m = moving_mass(p, mode)
+    if not _on(fidelity, "effective_mass"):
+        return m, 0.0
+    q2, dq2 = rope_speed_ratio_squared(x, p, fidelity)
+    machine = p.slider_speed_mass / 4 + p.rope_speed_mass
+    return m + machine * q2, machine * dq2
+
+
+def elongation(x, p: Params, mode: Mode, fidelity: str):
+    """x1 in m: one cord's elongation, >= 0 for every x (see the module notes)."""
+    if _on(fidelity, "rope_geometry"):
+        d = p.pulley_offset
+        return (ca.sqrt(x**2 + d**2) - d) / 2 + p.pre_stretch * p.free_length
+    return mode.side * x / 2  # |x|/2, eq. (12): the slider moves half as far
+
+
 def cord_force(x, p: Params, mode: Mode, fidelity: str):
-    """Fe in N: total force of the n cords on the slider, signed as eq. (29)."""
+    """Fe in N: total force of the n cords on the slider, signed as eq. (29).
+
+    Positive for x > 0.  For x < 0 the mirror is ``-n G1(x1)``; the paper's
+    printed polynomial instead evaluates the curve at the signed elongation
+    -x1, so its x1^2 term keeps its sign.
+    """
     prefix = "load" if mode.branch(fidelity) == "loading" else "unload"
     a1, a2, a3 = (getattr(p, f"{prefix}_a{i}") for i in (1, 2, 3))
-    x1 = x / 2  # eq. (12): the slider moves half as far as the trolley
-    return p.cord_count * (a1 * x1 + a2 * x1**2 + a3 * x1**3)
+
+    def curve(e):
+        return p.cord_count * (a1 * e + a2 * e**2 + a3 * e**3)
+
+    if not (_on(fidelity, "rope_geometry") or _on(fidelity, "mirror")):
+        return curve(x / 2)  # the paper, eq. (12) and (35), as printed
+    x1 = elongation(x, p, mode, fidelity)
+    if _on(fidelity, "mirror"):
+        return mode.side * curve(x1)
+    return curve(mode.side * x1)
+
+
+def cord_tension(x, p: Params, mode: Mode, fidelity: str):
+    """n F(x1) in N: the cords' pull on the slider, the rope tension S times two."""
+    return mode.side * cord_force(x, p, mode, fidelity)
 
 
 def forces(x, v, p: Params, mode: Mode, fidelity: str) -> dict:
@@ -143,12 +280,21 @@ def forces(x, v, p: Params, mode: Mode, fidelity: str) -> dict:
     mass = moving_mass(p, mode)
     dynamic_pressure_area = p.air_density * p.reference_area * v**2 / 2
     aboard = 1.0 if mode.aboard else 0.0
+    if _on(fidelity, "rope_friction"):
+        # the normal component S sin(beta) = S d / r presses the trolley on the
+        # rail; its friction opposes the motion
+        rope_friction = -s * p.friction * p.pulley_offset / (2 * r) * mode.side * fe
+    else:
+        # the paper's mu d Fe / (2 r) term: no sign(v), so it can help the motion
+        rope_friction = -p.friction * p.pulley_offset / (2 * r) * fe
+    thrust = p.thrust
+    if _on(fidelity, "thrust_decay"):
+        thrust = p.thrust * (1 - s * v * p.thrust_decay)  # eq. (20), s v = |v|
     return {
         # S = Fe/2 along the rope, its rail component S cos(beta), eq. (24), (32)
         "cords": -mode.side * x / (2 * r) * fe,
-        # the paper's mu d Fe / (2 r) term: no sign(v), so it can help the motion
-        "rope_friction": -p.friction * p.pulley_offset / (2 * r) * fe,
-        "thrust": -aboard * p.thrust,
+        "rope_friction": rope_friction,
+        "thrust": -aboard * thrust,
         "gravity": mass * p.gravity * ca.sin(p.elevation),
         "rail_friction": -s * p.friction * mass * p.gravity * ca.cos(p.elevation),
         # lift unloads the rail, so it lowers the friction force
@@ -159,8 +305,19 @@ def forces(x, v, p: Params, mode: Mode, fidelity: str) -> dict:
 
 
 def acceleration(x, v, p: Params, mode: Mode, fidelity: str):
-    """x'' in m/s^2."""
-    return sum(forces(x, v, p, mode, fidelity).values()) / moving_mass(p, mode)
+    """x'' in m/s^2, from Lagrange's equation M(x) x'' + M'(x) v^2 / 2 = sum F.
+
+    With constant M (the paper) this is Newton's M x'' = sum F.
+    """
+    m, dm = effective_mass(x, p, mode, fidelity)
+    return (sum(forces(x, v, p, mode, fidelity).values()) - dm * v**2 / 2) / m
+
+
+def kinetic_energy(x, v, p: Params, mode: Mode, fidelity: str) -> tuple:
+    """Kinetic energy in J of (trolley and UAV, the rest of the machine)."""
+    m, _ = effective_mass(x, p, mode, fidelity)
+    own = moving_mass(p, mode)
+    return own * v**2 / 2, (m - own) * v**2 / 2
 
 
 class Dynamics:
@@ -172,8 +329,7 @@ class Dynamics:
     """
 
     def __init__(self, fidelity: str = "paper"):
-        if fidelity not in FIDELITIES:
-            raise ValueError(f"unknown fidelity {fidelity!r}; expected one of {FIDELITIES}")
+        corrections_of(fidelity)  # raises ValueError for an unknown fidelity
         self.fidelity = fidelity
         self._y = ca.SX.sym("y", 2)
         self._p = ca.SX.sym("p", len(PARAMETERS))
@@ -184,7 +340,7 @@ class Dynamics:
             x, v = self._y[0], self._y[1]
             p = Params(self._p)
             f = forces(x, v, p, mode, self.fidelity)
-            a = sum(f.values()) / moving_mass(p, mode)
+            a = acceleration(x, v, p, mode, self.fidelity)
             rhs = ca.Function("rhs", [self._y, self._p], [ca.vertcat(v, a)])
             power = ca.Function("power", [self._y, self._p],
                                 [ca.vertcat(*[f[name] * v for name in FORCES])])
@@ -204,7 +360,12 @@ class Dynamics:
 
         Friction terms change sign with the direction of motion and the others
         do not, so the mean over both directions is the driving force and half
-        the difference is the largest static friction force.
+        the difference is the largest static friction force.  Under the
+        hysteresis correction the cord force, too, depends on the way the
+        trolley would move (loading or unloading curve); the half difference
+        then adds the hysteresis band, in which a cord at rest can sit, to
+        the friction: the trolley stays put unless the force of the mode it
+        would move in points that way.
         """
         side = 1 if x >= 0 else -1
         y = np.array([x, 0.0])
@@ -212,5 +373,6 @@ class Dynamics:
         for s in (1, -1):
             mode = Mode(aboard, side, s)
             a = float(self.rhs(mode)(y, p)[1])
-            total[s] = a * float(moving_mass(Params(p), mode))
+            m, _ = effective_mass(x, Params(p), mode, self.fidelity)
+            total[s] = a * float(m)  # at rest the M'(x) v^2 term vanishes
         return (total[1] + total[-1]) / 2, (total[-1] - total[1]) / 2

@@ -63,6 +63,14 @@ class Catapult:
         F_BR in N: normal force of the friction brake after release.
     release_position : float
         x in m where the trolley opens (negative: past position (1)).
+    slider_mass, travelling_pulley_mass : float
+        kg moving with the slider (fidelity full, correction effective_mass).
+    travelling_pulley_inertia, fixed_pulley_inertia : float
+        kg m^2 of the travelling pulley (7) and of pulley (9) about their axles.
+    travelling_pulley_radius, fixed_pulley_radius : float or None
+        m, where the rope runs on those pulleys (needed with an inertia).
+    rope_mass : float
+        kg of the steel rope that runs, trolley to travelling pulley.
     """
 
     trolley_mass: float
@@ -71,6 +79,13 @@ class Catapult:
     pulley_offset: float
     brake_force: float
     release_position: float
+    slider_mass: float = 0.0
+    travelling_pulley_mass: float = 0.0
+    travelling_pulley_inertia: float = 0.0
+    travelling_pulley_radius: float | None = None
+    fixed_pulley_inertia: float = 0.0
+    fixed_pulley_radius: float | None = None
+    rope_mass: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -87,12 +102,18 @@ class CordSet:
         Start stretch as a fraction of b0 (0.8: 80 %).
     model : CordModel
         The cords' force-elongation curves.
+    mass : float
+        kg, all the cords together (fidelity full, correction effective_mass).
+    pre_stretch : float
+        Elongation at position (1) as a fraction of b0 (correction rope_geometry).
     """
 
     count: int
     free_length: float
     stretch: float
     model: CordModel
+    mass: float = 0.0
+    pre_stretch: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -105,10 +126,16 @@ class Environment:
         rho in kg/m^3.
     gravity : float
         g in m/s^2.
+    altitude : float or None
+        m above sea level when the density came from the ISA troposphere.
+    temperature_offset : float
+        K, ISA + dT, with ``altitude``.
     """
 
     air_density: float = 1.225
     gravity: float = 9.81
+    altitude: float | None = None
+    temperature_offset: float = 0.0
 
 
 @dataclass(frozen=True)
