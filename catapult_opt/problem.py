@@ -14,7 +14,11 @@ from pathlib import Path
 
 import yaml
 
+import numpy as np
+
 from . import cords as cord_data
+from .atmosphere import isa_density
+from .dynamics import CORRECTIONS, corrections_of, fidelity_name
 from .hardware import Catapult, CordSet, Environment, Launcher, Requirements, Uav
 from .schema import DESIGN_VARIABLES, OBJECTIVE_CHOICES, SCHEMA, Section, _did_you_mean
 
@@ -84,7 +88,8 @@ class Problem:
     name : str
         Label for reports.
     fidelity : str
-        Model fidelity.
+        Model fidelity as `dynamics.fidelity_name` spells it: ``paper``,
+        ``full`` (every correction) or ``full[...]`` (the ones switched on).
     launcher : Launcher
         Hardware, in SI units.
     requirements : Requirements
@@ -228,17 +233,89 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
         errors.append(f"catapult.elevation = {elevation!r}: elevation is in degrees; this "
                       f"looks like radians ({elevation * 57.29578:.1f} deg); expected a "
                       "number in [1, 90) (deg)")
+    fidelity = _fidelity(v, model, errors)
     optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
     if errors:
         return None  # type: ignore[return-value]
+    env = dict(env, air_density=_air_density(env, fidelity))
     launcher = Launcher(
         Uav(**uav),
         Catapult(**cat),
-        CordSet(int(cords["count"]), cords["free_length"], cords["stretch"], model),
+        CordSet(int(cords["count"]), cords["free_length"], cords["stretch"], model,
+                cords["mass"], cords["pre_stretch"]),
         Environment(**env),
     )
-    return Problem(v["name"], v["fidelity"], launcher, Requirements(**v["requirements"]),
+    return Problem(v["name"], fidelity, launcher, Requirements(**v["requirements"]),
                    SimulationSettings(**v["simulation"]), optimisation, v, source)
+
+
+#: inputs of fidelity full -> the correction that uses them
+FULL_ONLY = {
+    "uav.thrust_zero_speed": "thrust_decay",
+    "catapult.slider_mass": "effective_mass",
+    "catapult.travelling_pulley_mass": "effective_mass",
+    "catapult.travelling_pulley_inertia": "effective_mass",
+    "catapult.travelling_pulley_radius": "effective_mass",
+    "catapult.fixed_pulley_inertia": "effective_mass",
+    "catapult.fixed_pulley_radius": "effective_mass",
+    "catapult.rope_mass": "effective_mass",
+    "cords.mass": "effective_mass",
+    "cords.pre_stretch": "rope_geometry",
+    "environment.altitude": "atmosphere",
+    "environment.temperature_offset": "atmosphere",
+}
+
+
+def _fidelity(v: dict, model, errors: list[str]) -> str:
+    """The fidelity string, checking the inputs that only fidelity full uses.
+
+    Under ``full`` a correction switched off ignores its inputs (that is what
+    the comparison needs); under ``paper`` giving them is an error, since the
+    paper's model would silently drop them.
+    """
+    switches = v["corrections"] or {}
+    if v["fidelity"] == "paper":
+        for key, value in switches.items():
+            if value is not None:
+                errors.append(f"corrections.{key} = {value!r}: corrections apply to "
+                              "fidelity full only; set fidelity: full")
+        for path, correction in FULL_ONLY.items():
+            group, key = path.split(".")
+            value = v[group][key]
+            if value is not None and value != _leaf_spec(path).default:
+                errors.append(f"{path} = {value!r}: used only by fidelity full (correction "
+                              f"{correction}); set fidelity: full, or remove it")
+        return "paper"
+    on = [c for c in CORRECTIONS if switches.get(c) is not False]
+    fidelity = fidelity_name("full", on)
+    cat, cords, env = v["catapult"], v["cords"], v["environment"]
+    for pulley in ("travelling_pulley", "fixed_pulley"):
+        if cat[f"{pulley}_inertia"] > 0 and cat[f"{pulley}_radius"] is None:
+            errors.append(f"catapult.{pulley}_radius: missing; expected a number > 0 (m), "
+                          f"the radius that turns catapult.{pulley}_inertia into a mass")
+    if cords["pre_stretch"] >= cords["stretch"]:
+        errors.append(f"cords.pre_stretch = {cords['pre_stretch']!r}: must be below "
+                      f"cords.stretch = {cords['stretch']!r} (the cords must still "
+                      "contract during the power stroke)")
+    if env["altitude"] is not None and env["air_density"] is not None:
+        errors.append(f"environment.altitude = {env['altitude']!r}: give either altitude "
+                      "(ISA density) or air_density, not both")
+    if model is not None:
+        # the cords can only pull: their curves must not go negative where used
+        e = np.linspace(0.0, 1.5 * model.max_elongation, 301)[1:]
+        for branch in ("loading", "unloading"):
+            if np.any(getattr(model, branch).force(e) < 0):
+                errors.append(f"cords.curve.{branch}: the cord force goes negative below "
+                              f"1.5 x the data's last elongation ({model.max_elongation:g} "
+                              "m); a cord cannot push")
+    return fidelity
+
+
+def _air_density(env: dict, fidelity: str) -> float:
+    """rho in kg/m^3: given, from the ISA at the altitude, or sea level."""
+    if env["altitude"] is not None and "atmosphere" in corrections_of(fidelity):
+        return isa_density(env["altitude"], env["temperature_offset"])
+    return env["air_density"] if env["air_density"] is not None else 1.225
 
 
 def _leaf_spec(path: str):

@@ -72,6 +72,22 @@ class Choice:
 
 
 @dataclass(frozen=True)
+class Flag:
+    """true or false."""
+
+    doc: str
+    default: bool | None = None
+    required: bool = False
+    unit: str = "-"
+
+    def describe_range(self) -> str:
+        return "true or false"
+
+    def check(self, value) -> str | None:
+        return None if isinstance(value, bool) else "expected true or false"
+
+
+@dataclass(frozen=True)
 class Text:
     """Free text."""
 
@@ -140,8 +156,24 @@ OBJECTIVE_CHOICES = {
 
 SCHEMA = Section("A problem file.", {
     "name": Text("A label for reports.", default="catapult problem"),
-    "fidelity": Choice(("paper",), "Model fidelity: 'paper' is the paper's eq. (32) as printed.",
-                       default="paper", required=False),
+    "fidelity": Choice(("paper", "full"), "Model fidelity: 'paper' is the paper's eq. (32) as "
+                       "printed; 'full' applies the corrections below (README: the full "
+                       "model).", default="paper", required=False),
+    "corrections": Section("Fidelity full only: switch each correction on (true, the "
+                           "default) or off; all off is the paper's model.", {
+        "rope_geometry": Flag("Cord elongation from the rope, (sqrt(x^2+d^2) - d)/2 plus "
+                              "cords.pre_stretch, instead of x/2."),
+        "hysteresis": Flag("Loading curve while the cords stretch, unloading while they "
+                           "contract (the paper: by the sign of x)."),
+        "rope_friction": Flag("Friction of the rope's normal force opposes the motion."),
+        "mirror": Flag("For x < 0 the cord force is the mirror of the loading curve."),
+        "thrust_decay": Flag("T = T0 (1 - |v|/v_S), eq. (20), when uav.thrust_zero_speed "
+                             "is given."),
+        "effective_mass": Flag("Kinetic energy of slider, pulleys, rope and cords "
+                               "(the catapult.* and cords.mass inputs)."),
+        "atmosphere": Flag("Air density from the ISA troposphere when environment.altitude "
+                           "is given."),
+    }, required=False),
     "uav": Section("The aircraft.", {
         "mass": Number("kg", "Launch mass m_UAV.", **POSITIVE),
         "thrust": Number("N", "Propeller thrust T during the launch run.", low=0.0),
@@ -155,6 +187,9 @@ SCHEMA = Section("A problem file.", {
         "max_lift_coefficient": Number("-", "C_L,max for v_stall = sqrt(2 m g / (rho A C_L,max)),"
                                        " used when stall_speed is not given.",
                                        **POSITIVE, high=5.0, required=False),
+        "thrust_zero_speed": Number("m/s", "v_S, the speed at which the thrust has fallen to "
+                                    "zero, eq. (20) (fidelity full); constant thrust if "
+                                    "absent.", **POSITIVE, required=False),
     }),
     "catapult": Section("Rail, trolley, rope and brake.", {
         "trolley_mass": Number("kg", "Launch trolley mass m_LT.", **POSITIVE),
@@ -168,6 +203,26 @@ SCHEMA = Section("A problem file.", {
                               low=0.0),
         "release_position": Number("m", "x where the UAV is released, past position (1) "
                                    "(x = 0), so negative.", high=0.0, high_open=True),
+        "slider_mass": Number("kg", "Slider carrying the travelling pulley (fidelity full); "
+                              "counts 1/4 at the trolley (2:1 reeving).", low=0.0,
+                              default=0.0, required=False),
+        "travelling_pulley_mass": Number("kg", "Travelling pulley (7) (fidelity full); "
+                                         "moves with the slider.", low=0.0, default=0.0,
+                                         required=False),
+        "travelling_pulley_inertia": Number("kg m^2", "Travelling pulley's moment of "
+                                            "inertia about its axle (fidelity full).",
+                                            low=0.0, default=0.0, required=False),
+        "travelling_pulley_radius": Number("m", "Radius at which the rope runs on the "
+                                           "travelling pulley; needed with its inertia.",
+                                           **POSITIVE, required=False),
+        "fixed_pulley_inertia": Number("kg m^2", "Pulley (9)'s moment of inertia "
+                                       "(fidelity full); its rim runs at the rope's speed.",
+                                       low=0.0, default=0.0, required=False),
+        "fixed_pulley_radius": Number("m", "Radius at which the rope runs on pulley (9); "
+                                      "needed with its inertia.", **POSITIVE, required=False),
+        "rope_mass": Number("kg", "Steel rope that runs, trolley to travelling pulley "
+                            "(fidelity full); at the rope's speed.", low=0.0, default=0.0,
+                            required=False),
     }),
     "cords": Section("The double set of elastic cords.", {
         "count": Number("-", "n, the number of cords.", low=1, integer=True),
@@ -182,10 +237,22 @@ SCHEMA = Section("A problem file.", {
                         "{coefficients: {a1: N/m, a2: N/m^2, a3: N/m^3}}, with "
                         "reference_length (m) of the measured cord.",
                         "a name or a mapping", default="paper-d30"),
+        "mass": Number("kg", "All the cords together (fidelity full); a cord fixed at one "
+                       "end counts a third at the slider's speed.", low=0.0, default=0.0,
+                       required=False),
+        "pre_stretch": Number("-", "Elongation at position (1), fraction of b0 (fidelity "
+                              "full, rope_geometry); >= 0, so the rope is never slack, "
+                              "and below cords.stretch.", low=0.0, default=0.0,
+                              required=False),
     }),
     "environment": Section("Air and gravity.", {
-        "air_density": Number("kg/m^3", "Air density rho.", **POSITIVE, default=1.225,
-                              required=False),
+        "air_density": Number("kg/m^3", "Air density rho; 1.225 when neither it nor "
+                              "altitude is given.", **POSITIVE, required=False),
+        "altitude": Number("m", "Instead of air_density (fidelity full, atmosphere): rho "
+                           "from the ISA troposphere at this altitude.", low=0.0,
+                           high=11000.0, required=False),
+        "temperature_offset": Number("K", "ISA + dT with altitude.", low=-80.0, high=80.0,
+                                     default=0.0, required=False),
         "gravity": Number("m/s^2", "Gravitational acceleration g.", **POSITIVE, default=9.81,
                           required=False),
     }, required=False),
