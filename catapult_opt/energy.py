@@ -3,9 +3,12 @@
 Every term is the work a force does on the trolley along the simulated
 trajectory from the start to release, so the balance
 
-    A_C + A_T = E_KF + A_g + A_mu1 + A_mu2 + A_mu3 + A_Rx
+    A_C + A_T = E_KF + E_KM + A_g + A_mu1 + A_mu2 + A_mu3 + A_Rx
 
 closes up to the integrator's error; its residual measures that error.
+E_KM, the kinetic energy of the slider, pulleys, rope and cords at release,
+is zero in the paper's model (assumptions 2 and 3); the efficiency counts
+E_KF only, what the trolley and the UAV carry.
 Losses are reported positive when they take energy out of the launch.
 """
 
@@ -41,6 +44,9 @@ class EnergyAudit:
         A_mu3, friction from the rope's normal component as the model has it.
     drag : float
         A_Rx, work against drag, eq. (57).
+    kinetic_machine : float
+        E_KM, kinetic energy of the rest of the machine at release (fidelity
+        full, effective masses).
     """
 
     cords: float
@@ -51,6 +57,7 @@ class EnergyAudit:
     friction_lift: float
     friction_rope: float
     drag: float
+    kinetic_machine: float = 0.0
 
     @property
     def friction(self) -> float:
@@ -65,7 +72,8 @@ class EnergyAudit:
     @property
     def residual(self) -> float:
         """Supplied minus (kinetic + losses) in J, eq. (58)."""
-        return self.supplied - (self.kinetic + self.gravity + self.friction + self.drag)
+        return self.supplied - (self.kinetic + self.kinetic_machine + self.gravity
+                                + self.friction + self.drag)
 
     @property
     def efficiency(self) -> float:
@@ -80,7 +88,8 @@ class EnergyAudit:
         return d
 
 
-def audit(trajectory: Trajectory, release_mass: float) -> EnergyAudit:
+def audit(trajectory: Trajectory, release_mass: float,
+          machine_kinetic: float = 0.0) -> EnergyAudit:
     """The energy audit up to release of a simulated launch.
 
     Parameters
@@ -89,6 +98,8 @@ def audit(trajectory: Trajectory, release_mass: float) -> EnergyAudit:
         A simulation that reached release.
     release_mass : float
         Mass in kg moving at release (UAV plus trolley).
+    machine_kinetic : float
+        E_KM in J, kinetic energy of the rest of the machine at release.
     """
     release = trajectory.event("release")
     j = int(np.nonzero(trajectory.t == release["t"])[0][0])
@@ -102,4 +113,5 @@ def audit(trajectory: Trajectory, release_mass: float) -> EnergyAudit:
         friction_lift=-work["lift_friction"],
         friction_rope=-work["rope_friction"],
         drag=-work["drag"],
+        kinetic_machine=machine_kinetic,
     )

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import Params, moving_mass, parameter_values
+from .dynamics import Params, kinetic_energy, moving_mass, parameter_values
 from .energy import EnergyAudit, audit
 from .phases import LAUNCH
 from .problem import Problem
@@ -95,7 +95,13 @@ def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Perform
                "release_speed": speed - req.stall_margin * stall}
     if req.max_rail_length is not None:
         margins["rail_length"] = req.max_rail_length - rail
-    energy = audit(trajectory, float(moving_mass(Params(p), LAUNCH.mode))) if release else None
+    energy = None
+    if release:
+        # the release happens at the end of the inertial run, still in the launch mode's
+        # mass group; E_KM is the machine's share of M(x_F) v_F^2 / 2
+        _, machine = kinetic_energy(release["x"], release["v"], Params(p), LAUNCH.mode,
+                                    problem.fidelity)
+        energy = audit(trajectory, float(moving_mass(Params(p), LAUNCH.mode)), float(machine))
     return Performance(
         release_time=release["t"] if release else nan, release_speed=speed,
         release_position=release["x"] if release else nan, peak_acceleration_g=peak,

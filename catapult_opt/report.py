@@ -15,6 +15,7 @@ ENERGY_ROWS = (
     ("cords", "A_C", "cords (rope pull)"),
     ("thrust", "A_T", "thrust"),
     ("kinetic", "E_KF", "kinetic at release"),
+    ("kinetic_machine", "E_KM", "kinetic, cords/slider/rope"),
     ("gravity", "A_g", "gravity"),
     ("friction_rail", "A_mu1", "rail friction"),
     ("friction_lift", "A_mu2", "lift relief of friction"),
@@ -64,7 +65,7 @@ def simulation_report(problem: Problem, perf: Performance) -> str:
         e = perf.energy.to_dict()
         lines += ["", "Energy from start to release (paper eq. 43-59), J"]
         lines += [f"  {symbol:<6} {label:<26} {e[key]:>12.1f}" for key, symbol, label in
-                  ENERGY_ROWS]
+                  ENERGY_ROWS if key != "kinetic_machine" or e[key] != 0.0]
         lines += [f"  {'A_mu':<6} {'friction, total':<26} {e['friction']:>12.1f}",
                   f"  {'':<6} {'residual of the balance':<26} {e['residual']:>12.3g}"
                   f"  ({e['residual_relative']:.2e} of A_C + A_T)",
