@@ -72,6 +72,21 @@ def cmd_optimise(args) -> int:
     return 0 if result.feasible else 1
 
 
+def cmd_compare(args) -> int:
+    from .compare import compare, comparison_report
+    from .report import write_json
+
+    path = resolve(args.problem)
+    _check_output(args.json, path)
+    problem = load_problem(path)
+    result = compare(problem, breakdown=not args.no_breakdown)
+    print(comparison_report(result))
+    if args.json:
+        write_json(args.json, result.to_dict())
+        print(f"\nwrote {args.json}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="catapult-opt",
@@ -88,6 +103,13 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--json", metavar="OUT", help="write the result as JSON")
     opt.add_argument("--plots", metavar="DIR", help="write figures of the verified optimum")
     opt.set_defaults(run=cmd_optimise)
+    cmp = sub.add_parser("compare", help="the paper's model beside the full one, with what "
+                         "each correction contributes")
+    cmp.add_argument("problem", help="problem file of fidelity full (e.g. paper_vs_full)")
+    cmp.add_argument("--json", metavar="OUT", help="write the figures as JSON")
+    cmp.add_argument("--no-breakdown", action="store_true",
+                     help="only paper and full, not each correction")
+    cmp.set_defaults(run=cmd_compare)
     return parser
 
 
