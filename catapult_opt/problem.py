@@ -12,9 +12,8 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-import yaml
-
 import numpy as np
+import yaml
 
 from . import cords as cord_data
 from .atmosphere import isa_density

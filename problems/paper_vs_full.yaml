@@ -51,3 +51,8 @@ optimise:                  # used by the comparison's launch-mass search
   objective: maximise uav.mass
   variables:
     uav.mass: {min: 50.0, max: 400.0}    # kg
+  intervals: {power_stroke: 12, inertial_run: 16, braking: 4}
+simulation:
+  # the slider's dead centre at pulley (9) makes an acceleration spike a few ms
+  # wide; a 0.2 ms output grid resolves its peak to well under 0.1 %
+  step: 2.0e-4             # s
