@@ -152,6 +152,10 @@ def _cell(value, spec: str) -> str:
     return "n/a" if value is None or value != value else format(value, spec)
 
 
+def _kg(m: LaunchMass) -> str:
+    return f"{m.mass:.1f}" if m.mass is not None else "none"
+
+
 def _mass(m: LaunchMass) -> str:
     return f"{m.mass:.1f} kg" if m.mass is not None else "none"
 
@@ -165,7 +169,7 @@ def comparison_report(c: Comparison) -> str:
             ("rest time (s)", "rest_time", ".3f"),
             ("efficiency E_KF/(A_C+A_T)", "efficiency", ".4f")]
     p, f = c.paper.row(), c.full.row()
-    lines = [f"{c.problem.name}: paper vs full ({c.full.fidelity})", "",
+    lines = [f"{c.problem.name}: fidelity paper vs {c.full.fidelity}", "",
              "The launch as given",
              f"  {'figure':<30} {'paper':>10} {'full':>10} {'change':>10}"]
     for label, key, spec in rows:
@@ -187,16 +191,17 @@ def comparison_report(c: Comparison) -> str:
         lines += ["", "Each correction: alone (on the paper's model) / left out (of the full "
                       "model), change against paper / full",
                   f"  {'correction':<15} {'v_F m/s':>15} {'peak g':>13} {'rail m':>13} "
-                  f"{'eta':>15} {'mass@limit kg':>15} {'mass, no limit':>15}"]
+                  f"{'rest s':>13} {'eta':>15} {'mass@limit kg':>15} {'mass, no limit':>15}"]
         for name in c.alone:
             a, o = c.alone[name].row(), c.left_out[name].row()
             cells = []
             for key, spec in (("release_speed", "+.3f"), ("peak_acceleration_g", "+.2f"),
-                              ("rail_length", "+.3f"), ("efficiency", "+.4f")):
+                              ("rail_length", "+.3f"), ("rest_time", "+.3f"),
+                              ("efficiency", "+.4f")):
                 cells.append(f"{_cell(a[key] - p[key], spec)}/{_cell(o[key] - f[key], spec)}")
             for attr in ("launch_mass", "free_launch_mass"):
                 ma, mo = getattr(c.alone[name], attr), getattr(c.left_out[name], attr)
-                cells.append(f"{_cell(ma.mass, '.1f')}/{_cell(mo.mass, '.1f')}")
+                cells.append(f"{_kg(ma)}/{_kg(mo)}")
             lines.append(f"  {name:<15} {cells[0]:>15} {cells[1]:>13} {cells[2]:>13} "
-                         f"{cells[3]:>15} {cells[4]:>15} {cells[5]:>15}")
+                         f"{cells[3]:>13} {cells[4]:>15} {cells[5]:>15} {cells[6]:>15}")
     return "\n".join(lines)

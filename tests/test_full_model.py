@@ -318,3 +318,25 @@ def test_optimising_with_fidelity_full_is_verified(optimiser, name):
         "cords.count": d["cord_count"], "catapult.brake_force": d["brake_force"],
         "catapult.release_position": d["release_position"], "uav.mass": d["uav_mass"]}))
     assert perf.rail_length == pytest.approx(result.rail_length, rel=TOL)
+
+
+def test_compare_puts_the_paper_beside_the_full_model(paper_run, optimiser):
+    from catapult_opt.compare import compare, comparison_report
+
+    result = compare(catapult_opt.load_problem("paper_vs_full"), optimiser, breakdown=False)
+    # the paper column is the paper's example itself (same inputs, sea-level ISA density),
+    # simulated on paper_vs_full's finer output grid: equal to the integrator's error
+    _, paper = paper_run
+    row = result.paper.row()
+    for figure in ("release_speed", "peak_acceleration_g", "rail_length"):
+        assert row[figure] == pytest.approx(getattr(paper, figure), rel=1e-7)
+    assert result.paper.launch_mass.verified
+    free = result.full.free_launch_mass
+    assert free.verified and free.mass < result.paper.launch_mass.mass
+    # independent check of the full model's launch mass: 0.5 kg more falls short of 30 m/s
+    problem = catapult_opt.load_problem("paper_vs_full")
+    _, at = simulate(problem.with_values({"uav.mass": free.mass}))
+    _, heavier = simulate(problem.with_values({"uav.mass": free.mass + 0.5}))
+    assert at.release_speed == pytest.approx(30.0, rel=TOL)
+    assert heavier.release_speed < 30.0
+    assert "Heaviest UAV launched at 30.00 m/s" in comparison_report(result)
