@@ -296,6 +296,11 @@ def _fidelity(v: dict, model, errors: list[str]) -> str:
         errors.append(f"cords.pre_stretch = {cords['pre_stretch']!r}: must be below "
                       f"cords.stretch = {cords['stretch']!r} (the cords must still "
                       "contract during the power stroke)")
+    bounds = ((v["optimise"] or {}).get("variables") or {}).get("cords.stretch")
+    if isinstance(bounds, dict) and isinstance(bounds.get("min"), (int, float)) \
+            and bounds["min"] <= cords["pre_stretch"]:
+        errors.append(f"optimise.variables.cords.stretch.min = {bounds['min']!r}: must be "
+                      f"above cords.pre_stretch = {cords['pre_stretch']!r}")
     if env["altitude"] is not None and env["air_density"] is not None:
         errors.append(f"environment.altitude = {env['altitude']!r}: give either altitude "
                       "(ISA density) or air_density, not both")

@@ -149,6 +149,8 @@ def test_cords_never_push_and_the_rope_is_just_taut_at_position_1(paper_problem)
     ({"catapult.fixed_pulley_inertia": 0.1}, "catapult.fixed_pulley_radius"),
     ({"environment.altitude": 500.0}, "environment.altitude"),  # air_density also given
     ({"corrections.mirror": "yes"}, "corrections.mirror"),
+    ({"cords.pre_stretch": 0.2, "optimise": {"objective": "maximise efficiency", "variables":
+      {"cords.stretch": {"min": 0.1, "max": 0.8}}}}, "optimise.variables.cords.stretch.min"),
     ({"environment.altitude": 12000.0, "environment.air_density": None},
      "environment.altitude"),
 ])
@@ -156,6 +158,13 @@ def test_validation_names_the_key(paper_problem, changes, key):
     with pytest.raises(ProblemError) as err:
         paper_problem.with_values({"fidelity": "full", **changes})
     assert any(e.startswith(key) for e in err.value.errors), err.value.errors
+
+
+def test_compare_refuses_a_paper_problem(capsys):
+    from catapult_opt.cli import main
+
+    assert main(["compare", "paper_example"]) == 2
+    assert "needs a problem of fidelity full" in capsys.readouterr().err
 
 
 def test_full_only_inputs_are_refused_under_paper(paper_problem):
