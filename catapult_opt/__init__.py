@@ -5,11 +5,13 @@ The public API::
     problem = load_problem("paper_min_rail")      # a path or a shipped name
     result = optimise(problem)                    # verified optimum
     trajectory, performance = simulate(problem)   # one launch, to rest
+    table = sweep(problem, vary={"uav.mass": "120:190:8"})  # a warm-started grid
 """
 
 from .optimiser import OptimisationResult, Optimiser, optimise
 from .performance import Performance, simulate
 from .problem import Problem, ProblemError, load_problem
+from .sweep import SweepResult, sweep
 
 __all__ = ["OptimisationResult", "Optimiser", "Performance", "Problem", "ProblemError",
-           "load_problem", "optimise", "simulate"]
+           "SweepResult", "load_problem", "optimise", "simulate", "sweep"]

@@ -72,6 +72,50 @@ def cmd_optimise(args) -> int:
     return 0 if result.feasible else 1
 
 
+def cmd_sweep(args) -> int:
+    from .grid import GridError, parse_vary
+    from .report import sweep_report
+    from .sweep import SweepError, sweep
+    from .sweep_plots import sweep_figures
+
+    path = resolve(args.problem)
+    for out in (args.csv, args.json):
+        _check_output(out, path)
+    if args.resume and not args.csv:
+        raise UsageError("--resume needs --csv OUT, the CSV of the sweep to continue")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers {args.workers}: expected an integer >= 1")
+    try:
+        axes = [parse_vary(text) for text in args.vary] if args.vary else None
+    except GridError as err:
+        raise UsageError(f"--vary {err}") from None
+    if axes and len({a.path for a in axes}) < len(axes):
+        raise UsageError("--vary: the same key is given twice")
+    problem = load_problem(path)
+    finished = []
+    try:
+        result = sweep(problem, axes, args.task, args.workers, csv_path=args.csv,
+                       resume=args.resume, on_row=lambda row, done, total: finished.append(
+                           done))
+    except (GridError, SweepError) as err:
+        raise UsageError(str(err)) from None
+    except KeyboardInterrupt:
+        if args.csv and finished:
+            print(f"\n{finished[-1]} finished points are in {args.csv}; continue with "
+                  "--resume", file=sys.stderr)
+        raise
+    print(sweep_report(result))
+    if args.csv:
+        print(f"\nwrote {args.csv}")
+    if args.json:
+        result.write_json(args.json)
+        print(f"wrote {args.json}")
+    if args.plots:
+        files = sweep_figures(result, args.plots)
+        print(f"wrote {len(files)} figures to {args.plots}")
+    return 0 if result.ok else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="catapult-opt",
@@ -88,6 +132,21 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--json", metavar="OUT", help="write the result as JSON")
     opt.add_argument("--plots", metavar="DIR", help="write figures of the verified optimum")
     opt.set_defaults(run=cmd_optimise)
+    swp = sub.add_parser("sweep", help="solve the problem over a grid of parameter values")
+    swp.add_argument("problem", help="problem file, or the name of a shipped problem")
+    swp.add_argument("--vary", action="append", metavar="PATH=START:STOP:COUNT",
+                     help="a swept key and its values (or PATH=V1,V2,...), in the key's own "
+                     "unit; repeat for a full-factorial grid; default: the file's sweep section")
+    swp.add_argument("--task", choices=("optimise", "simulate"),
+                     help="default: sweep.task, else optimise if the file has an optimise "
+                     "section")
+    swp.add_argument("--workers", type=int, metavar="N", help="processes (default 1)")
+    swp.add_argument("--csv", metavar="OUT", help="the table as CSV, updated as points finish")
+    swp.add_argument("--json", metavar="OUT", help="the table as JSON")
+    swp.add_argument("--plots", metavar="DIR", help="write the study's figures as PNG")
+    swp.add_argument("--resume", action="store_true",
+                     help="continue the sweep in --csv, skipping its finished points")
+    swp.set_defaults(run=cmd_sweep)
     return parser
 
 

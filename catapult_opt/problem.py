@@ -229,6 +229,8 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
                       f"looks like radians ({elevation * 57.29578:.1f} deg); expected a "
                       "number in [1, 90) (deg)")
     optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
+    if v.get("sweep") is not None:
+        _sweep_errors(v["sweep"], errors)
     if errors:
         return None  # type: ignore[return-value]
     launcher = Launcher(
@@ -300,6 +302,22 @@ def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
         return None
     return OptimisationSettings(o["objective"], measure, maximise, variables, intervals,
                                 int(o["substeps"]), o["verify_tolerance"])
+
+
+def _sweep_errors(sweep: dict, errors: list[str]) -> None:
+    """The ``sweep`` section's axes must name numeric keys and valid values."""
+    from .grid import GridError, axis
+
+    vary = sweep["vary"]
+    if not isinstance(vary, dict) or not vary:
+        errors.append(f"sweep.vary = {vary!r}: expected a mapping of path -> START:STOP:COUNT "
+                      "or a list of values, e.g. uav.mass: 120:190:36")
+        return
+    for path, spec in vary.items():
+        try:
+            axis(str(path), spec)
+        except GridError as err:
+            errors.append(f"sweep.vary.{err}")
 
 
 def _intervals(spec, errors: list[str]) -> tuple[int, int, int] | None:

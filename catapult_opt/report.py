@@ -184,3 +184,33 @@ def optimisation_report(result) -> str:
                   f"{'/'.join(map(str, s['grid']['intervals']))} intervals x "
                   f"{s['grid']['substeps']} RK4 steps, {s['refinements']} refinement(s)"]
     return "\n".join(lines)
+
+
+def sweep_report(result) -> str:
+    """The report of `catapult-opt sweep`: one line per point, then the totals."""
+    paths = [a.path for a in result.axes]
+    y = "objective" if result.objective else "rail_length"
+    y_label = (f"{result.objective} ({result.unit('objective')})" if result.objective
+               else "rail length (m)")
+    lines = [f"{result.problem.name}: sweep of {' x '.join(paths)} "
+             f"({len(result.rows)} points, task {result.settings.task})", ""]
+    head = [f"{p} ({a.unit})" for p, a in zip(paths, result.axes)]
+    widths = [max(14, len(h)) for h in head]
+    lines.append("  ".join(h.rjust(w) for h, w in zip(head, widths))
+                 + f"  {'status':<15} {y_label:>28} {'cords':>5} {'iter':>5} {'time s':>7}")
+    for row in result.rows:
+        value = row.get(y)
+        cords = row.get("design.cord_count")
+        lines.append("  ".join(f"{row[p]:>{w}g}" for p, w in zip(paths, widths))
+                     + f"  {row['status']:<15} {_fmt(value, '28.6g'):>28} "
+                     f"{'' if cords is None else cords:>5} {row['iterations']:>5} "
+                     f"{row['time']:>7.3f}")
+    n = len(result.rows) or 1
+    counts = {s: result.count(s) for s in dict.fromkeys(r["status"] for r in result.rows)}
+    iterations = sum(r["iterations"] for r in result.rows)
+    lines += ["", "Points: " + ", ".join(f"{k} {v}" for k, v in counts.items())
+              + (f" ({result.resumed} read back from the CSV)" if result.resumed else ""),
+              f"Time: {result.wall_time:.2f} s in this run with {result.settings.workers} "
+              f"worker(s); per point {sum(r['time'] for r in result.rows) / n:.3f} s, "
+              f"{iterations / n:.1f} IPOPT iterations"]
+    return "\n".join(lines)

@@ -212,6 +212,24 @@ SCHEMA = Section("A problem file.", {
                                    "NLP's figures and the simulation's.", low=1e-8,
                                    high=0.05, default=1e-3, required=False),
     }, required=False),
+    "sweep": Section("A parameter sweep or design study (catapult-opt sweep).", {
+        "vary": Custom("The swept keys, each '<path>: START:STOP:COUNT' (COUNT evenly spaced "
+                       "values) or '<path>: [v1, v2, ...]', in the key's own unit; any numeric "
+                       "key above, e.g. uav.mass (kg). The grid is their full factorial.",
+                       "a mapping of path -> range or list", required=True),
+        "task": Choice(("optimise", "simulate"), "What each point does; default: optimise if "
+                       "the file has an optimise section, else simulate.", required=False),
+        "workers": Number("-", "Processes solving points in parallel.", low=1, high=256,
+                          integer=True, default=1, required=False),
+        "plot": Section("The study's figure (catapult-opt sweep --plots).", {
+            "x": Text("Column on the x axis: a swept path, 'required_release_speed' (m/s), "
+                      "...; default: the first swept path."),
+            "y": Text("Column on the y axis; default: the objective (optimise) or "
+                      "'rail_length' (simulate)."),
+            "series": Text("Column giving one curve per value; default: the second swept "
+                           "path, if any."),
+        }, required=False),
+    }, required=False),
     "simulation": Section("Numerical settings of the event-driven simulation.", {
         "step": Number("s", "Output grid spacing (and event bracket).", low=1e-5, high=0.05,
                        default=2e-3, required=False),
