@@ -129,7 +129,7 @@ def shipped_problems() -> list[str]:
 def resolve(name_or_path: str | Path) -> Path:
     """A path to a problem file: an existing path, or a shipped problem's name."""
     path = Path(name_or_path)
-    if path.exists():
+    if path.is_file():  # a directory of the same name (a plots folder) is not a problem file
         return path
     name = path.name[:-5] if path.name.endswith(".yaml") else path.name
     shipped = resources.files("catapult_opt.problems").joinpath(f"{name}.yaml")

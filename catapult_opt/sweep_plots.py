@@ -19,12 +19,14 @@ def label(result: SweepResult, column: str) -> str:
     unit = "" if unit == "-" else f" ({unit})"
     paths = sweepable_paths()
     if column in paths:
-        doc = paths[column].doc.split(";")[0].split(" (")[0].rstrip(".")
+        doc = paths[column].doc.split(";")[0].split(" (")[0].split(", in ")[0].rstrip(".")
         return f"{column}: {doc[0].lower() + doc[1:]}{unit}"
     if column == "objective" and result.objective:
-        measure = result.objective.split(" ", 1)
-        best = {"maximise": "largest", "minimise": "smallest"}[measure[0]]
-        return f"{best} {measure[1]}{unit}"
+        sense, what = result.objective.split(" ", 1)
+        named = {"uav.mass": "heaviest UAV", "rail_length": "shortest rail",
+                 "cords.count": "fewest cords"}.get(what)
+        best = named or {"maximise": "largest", "minimise": "smallest"}[sense]
+        return f"{best}, {what}{unit}"
     return f"{COLUMN_LABELS.get(column, column)}{unit}"
 
 

@@ -1,0 +1,143 @@
+"""A 36-point mass sweep of paper_min_rail: catapult_opt (1 and 2 workers) and the scipy peer.
+
+    python benchmarks/bench_sweep.py [--runs 3] [--points 36]
+
+uav.mass runs from 120 to 190 kg.  catapult_opt solves each point the way
+``optimise`` does (every cord count 1-20, each verified by re-simulation),
+warm-started along the sweep; with 2 workers each process takes half the grid
+and builds its own NLP, and the time includes starting the processes.  The
+peer (benchmarks/peer.py: SLSQP over solve_ivp, count relaxed, rounded up and
+re-solved) solves the points one after another, as a careful user would
+loop over it.  Every figure is the median of --runs repetitions; the machine's
+other load shows as the spread (min-max) printed beside it.
+
+The answers must agree: at every point both find a design meeting the
+requirements, or neither does; where both do, the same cord count and rail
+lengths within 0.1 %.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from peer import solve_min_rail  # noqa: E402
+
+import catapult_opt  # noqa: E402
+from catapult_opt.optimiser import _NLPS  # noqa: E402
+
+AGREE = 1e-3  # relative agreement demanded of the rail lengths (0.1 %)
+
+
+def timed(fn, runs: int) -> tuple[list[float], object]:
+    times, out = [], None
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return times, out
+
+
+def spread(times: list[float]) -> str:
+    return f"{statistics.median(times):8.3f} s  (min {min(times):.3f}, max {max(times):.3f})"
+
+
+def peer_feasible(answer: dict, need: float, limit: float) -> bool:
+    """The peer's design meets the requirements (to 1e-6, its own figures)."""
+    return (answer["success"] and answer["release_speed"] >= need * (1 - 1e-6)
+            and answer["peak_acceleration_g"] <= limit * (1 + 1e-6))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--points", type=int, default=36)
+    args = ap.parse_args()
+    problem = catapult_opt.load_problem("paper_min_rail")
+    masses = [float(m) for m in np.linspace(120.0, 190.0, args.points)]
+    vary = {"uav.mass": masses}
+    n = len(masses)
+
+    # -- the peer, point after point ----------------------------------------------
+    def peer_sweep():
+        return [solve_min_rail(problem.with_values({"uav.mass": m})) for m in masses]
+    t_peer, peer = timed(peer_sweep, args.runs)
+
+    # -- catapult_opt: one worker in this process, then two processes ---------------
+    _NLPS.clear()
+    t0 = time.perf_counter()
+    first = catapult_opt.sweep(problem, vary, workers=1)  # builds the NLP: timed apart
+    t_first = time.perf_counter() - t0
+    t_one, one = timed(lambda: catapult_opt.sweep(problem, vary, workers=1), args.runs)
+    t_two, two = timed(lambda: catapult_opt.sweep(problem, vary, workers=2), args.runs)
+    cold_iterations = sum(catapult_opt.Optimiser().optimise(
+        problem.with_values({"uav.mass": m})).solver["iterations"] for m in masses[:6])
+
+    # -- the same answers? ------------------------------------------------------------
+    need = problem.requirements.stall_margin * problem.launcher.stall_speed()
+    limit = problem.requirements.max_acceleration
+    disagree, worst, both = [], 0.0, 0
+    for row, row2, p in zip(one.rows, two.rows, peer):
+        ours, theirs = row["verified"], peer_feasible(p, need, limit)
+        if row2["verified"] != ours or (ours and abs(row2["objective"] - row["objective"])
+                                        > 1e-6 * row["objective"]):
+            disagree.append(f"{row['uav.mass']:.1f} kg: 1 and 2 workers differ")
+        if ours != theirs:
+            disagree.append(f"{row['uav.mass']:.1f} kg: catapult_opt "
+                            f"{'feasible' if ours else 'infeasible'}, peer "
+                            f"{'feasible' if theirs else 'infeasible'}")
+            continue
+        if ours:
+            both += 1
+            rel = abs(p["rail_length"] - row["objective"]) / row["objective"]
+            worst = max(worst, rel)
+            if rel > AGREE or p["cord_count"] != row["design.cord_count"]:
+                disagree.append(f"{row['uav.mass']:.1f} kg: catapult_opt "
+                                f"{row['design.cord_count']} cords {row['objective']:.5f} m, "
+                                f"peer {p['cord_count']} cords {p['rail_length']:.5f} m")
+
+    iters = [r["iterations"] for r in one.rows]
+    solves = [r["solves"] for r in one.rows]
+    evaluations = [p["evaluations"] for p in peer]
+    feasible = sum(r["verified"] for r in one.rows)
+    m_peer, m_one, m_two = (statistics.median(t) for t in (t_peer, t_one, t_two))
+    print(f"paper_min_rail, uav.mass = {masses[0]:g}..{masses[-1]:g} kg, {n} points "
+          f"({feasible} feasible); medians of {args.runs} runs on this machine")
+    print(f"  scipy peer (SLSQP + solve_ivp), point after point  {spread(t_peer)}"
+          f"   {m_peer / n * 1e3:7.1f} ms/point")
+    print(f"  catapult_opt, 1 worker                              {spread(t_one)}"
+          f"   {m_one / n * 1e3:7.1f} ms/point")
+    print(f"  catapult_opt, 2 workers (incl. process start-up)    {spread(t_two)}"
+          f"   {m_two / n * 1e3:7.1f} ms/point")
+    print(f"  catapult_opt, 1 worker, first sweep incl. NLP build {t_first:8.3f} s")
+    print()
+    print(f"  speed-up over the peer: 1 worker {m_peer / m_one:.2f}x, 2 workers "
+          f"{m_peer / m_two:.2f}x (target: 20x with 1 worker: "
+          f"{'met' if m_peer / m_one >= 20 else 'NOT met'})")
+    print(f"  scaling 1 -> 2 workers: {m_one / m_two:.2f}x")
+    print(f"  per point, catapult_opt: {statistics.mean(solves):.1f} IPOPT solves (every "
+          f"cord count), {statistics.mean(iters):.1f} iterations (median "
+          f"{statistics.median(iters):g}), "
+          f"{statistics.mean(r['solve_time'] for r in one.rows) * 1e3:.1f} ms in IPOPT, "
+          f"{statistics.mean(r['time'] for r in one.rows) * 1e3:.1f} ms in all")
+    print(f"  warm starts: the first 6 points cost {sum(iters[:6])} iterations warm, "
+          f"{cold_iterations} cold; infeasible points are solved twice (warm, then cold)")
+    print(f"  per point, peer: {statistics.mean(evaluations):.1f} SLSQP evaluations "
+          f"(each a solve_ivp launch; median {statistics.median(evaluations):g})")
+    print(f"  answers: {both} points feasible for both, rail lengths agree to "
+          f"{worst:.1e} (demanded {AGREE:g}); "
+          f"{'all agree' if not disagree else f'{len(disagree)} disagreements:'}")
+    for line in disagree:
+        print(f"    {line}")
+    print(f"  first sweep {first.wall_time:.3f} s wall in sweep()")
+
+
+if __name__ == "__main__":
+    main()
