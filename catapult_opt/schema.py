@@ -215,7 +215,8 @@ SCHEMA = Section("A problem file.", {
     "sweep": Section("A parameter sweep or design study (catapult-opt sweep).", {
         "vary": Custom("The swept keys, each '<path>: START:STOP:COUNT' (COUNT evenly spaced "
                        "values) or '<path>: [v1, v2, ...]', in the key's own unit; any numeric "
-                       "key above, e.g. uav.mass (kg). The grid is their full factorial.",
+                       "key above, e.g. uav.mass (kg). The grid is their full factorial. Quote "
+                       "a range: YAML reads some unquoted ones (1:30:00) as numbers.",
                        "a mapping of path -> range or list", required=True),
         "task": Choice(("optimise", "simulate"), "What each point does; default: optimise if "
                        "the file has an optimise section, else simulate.", required=False),

@@ -10,7 +10,9 @@ document and the points, and send back plain rows.  Each worker takes a
 contiguous run of the ordered grid, so its warm starts still chain.
 
 Finished rows are written to the CSV (atomically, rewritten as each point
-finishes), so an interrupted sweep keeps them, and ``resume=True`` skips them.
+finishes; for a CSV so large that rewriting it would cost more than a tenth of
+the run, less often, and always when the sweep stops), so an interrupted sweep
+keeps them, and ``resume=True`` skips them.
 """
 
 from __future__ import annotations
@@ -407,19 +409,30 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
     bar = Progress(len(points), f"sweep {problem.name}", enabled=progress)
     t0 = time.perf_counter()
 
+    writes = {"cost": 0.0, "end": 0.0, "dirty": False}
+
+    def save(force: bool = False) -> None:
+        """Rewrite the CSV, unless writing would take more than ~10 % of the time.
+
+        Small sweeps are written after every point; a huge CSV is rewritten at
+        most every ten times its own write time, and always at the end.
+        """
+        writes["dirty"] = True
+        now = time.perf_counter()
+        if csv_path is None or not force and now - writes["end"] < 10 * writes["cost"]:
+            return
+        write_atomic(csv_path, rows_to_csv([done[i] for i in sorted(done)], result.columns))
+        writes.update(cost=time.perf_counter() - now, end=time.perf_counter(), dirty=False)
+
     def record(row: dict) -> None:
         done[row["point"]] = row
         result.solved.append(row["point"])
-        result.rows = [done[i] for i in sorted(done)]
-        if csv_path is not None:
-            write_atomic(csv_path, rows_to_csv(result.rows, result.columns))
+        save()
         bar.update(len(done))
         if on_row is not None:
             on_row(row, len(done), len(points))
 
     try:
-        if csv_path is not None and done:
-            result.rows = [done[i] for i in sorted(done)]
         if workers == 1 or len(pending) <= 1:
             solver = PointSolver(problem.document, problem.source, task)
             for point, values in pending:
@@ -427,6 +440,8 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
         else:
             _parallel(problem, task, chunks(pending, workers), record)
     finally:
+        if writes["dirty"]:
+            save(force=True)  # also on Ctrl-C or an error: every finished point kept
         bar.close()
         result.wall_time = time.perf_counter() - t0
     result.rows = [done[i] for i in sorted(done)]

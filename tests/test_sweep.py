@@ -3,6 +3,10 @@
 import csv
 import io
 import json
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 
@@ -216,3 +220,71 @@ def test_progress_bar_only_on_a_terminal():
     bar.update(4)
     bar.close()
     assert quiet.getvalue() == ""
+
+
+@pytest.mark.parametrize("name,points", [("study_envelope", 4 * 41), ("study_rail_mass", 25),
+                                         ("study_elevation", 27)])
+def test_shipped_studies_load_with_their_grids(name, points):
+    problem = catapult_opt.load_problem(name)
+    vary = problem.document["sweep"]["vary"]
+    grid = serpentine([axis(path, spec) for path, spec in vary.items()])
+    assert len(grid) == points
+
+
+def test_elevation_study_heaviest_uav_is_limited_by_the_release_speed(tmp_path):
+    out = tmp_path / "elev.json"
+    assert main(["sweep", "study_elevation", "--vary", "catapult.elevation=7,20",
+                 "--json", str(out), "--plots", str(tmp_path / "figs")]) == 0
+    rows = json.loads(out.read_text())["rows"]
+    assert rows[0]["objective"] > rows[1]["objective"]  # steeper rail, lighter UAV
+    base = catapult_opt.load_problem("study_elevation")
+    for row in rows:  # independent: the simulator, at the mass found and 0.5 kg above
+        at = base.with_values({"catapult.elevation": row["catapult.elevation"],
+                               "uav.mass": row["objective"]})
+        _, perf = catapult_opt.simulate(at)
+        assert perf.margins["release_speed"] == pytest.approx(0.0, abs=1e-3 * 30)
+        _, heavier = catapult_opt.simulate(at.with_values({"uav.mass": row["objective"] + 0.5}))
+        assert heavier.margins["release_speed"] < 0
+
+
+def test_envelope_ends_where_no_mass_can_be_launched():
+    """Above 31.5 m/s required, 20 cords launch nothing: checked by simulation."""
+    problem = catapult_opt.load_problem("study_envelope")
+    stall = [31.5 / 1.15, 32.0 / 1.15]  # m/s, required speed / stall_margin
+    table = sweep(problem, {"cords.count": [20], "uav.stall_speed": stall})
+    ok, edge = table.rows
+    assert ok["status"] == "optimal" and edge["status"] == "infeasible"
+    # the feasible masses at 31.5 m/s lie between the 10 g limit (light) and the speed
+    # (heavy), about 153-158.6 kg; at 32 m/s a 2 kg grid over them finds none
+    masses = [140.0 + 2 * k for k in range(16)]
+    feasible = [m for m in masses if catapult_opt.simulate(problem.with_values(
+        {"cords.count": 20, "uav.stall_speed": stall[1], "uav.mass": m}))[1].feasible]
+    assert feasible == []
+    assert 150.0 < ok["objective"] < 165.0
+
+
+def test_ctrl_c_of_a_two_worker_cli_sweep_keeps_its_points_and_resume_finishes(tmp_path):
+    out = tmp_path / "sweep.csv"
+    args = [sys.executable, "-m", "catapult_opt", "sweep", "paper_max_mass", "--vary",
+            "uav.stall_speed=20:27:60", "--workers", "2", "--csv", str(out)]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        if out.exists() and len(out.read_text().splitlines()) >= 4:  # header + 3 points
+            break
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    assert "continue with --resume" in err and "Traceback" not in err
+    kept = out.read_text().splitlines()
+    assert 4 <= len(kept) < 61  # some points finished, not all
+    done = subprocess.run([*args[:-4], "--csv", str(out), "--resume"], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert f"({len(kept) - 1} read back from the CSV)" in done.stdout
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    assert len(rows) == 60 and all(r["status"] == "optimal" for r in rows)
+    assert [int(r["point"]) for r in rows] == list(range(60))
+    finished = {line for line in kept[1:]}
+    assert finished <= set(out.read_text().splitlines())  # kept rows unchanged
