@@ -152,7 +152,7 @@ def serpentine(axes: list[Axis]) -> list[dict]:
 
 
 def axes_of(vary: dict) -> list[Axis]:
-    """Axes from a mapping ``path -> values or spec``; a duplicate path is an error."""
+    """Axes from a mapping ``path -> values or spec`` (see `axis`)."""
     axes = [spec if isinstance(spec, Axis) else axis(path, spec) for path, spec in vary.items()]
     if not axes:
         raise GridError("nothing to vary; give at least one key and its values")

@@ -311,7 +311,7 @@ def _sweep_errors(sweep: dict, errors: list[str]) -> None:
     vary = sweep["vary"]
     if not isinstance(vary, dict) or not vary:
         errors.append(f"sweep.vary = {vary!r}: expected a mapping of path -> START:STOP:COUNT "
-                      "or a list of values, e.g. uav.mass: 120:190:36")
+                      "or a list of values, e.g. uav.mass: '120:190:36'")
         return
     for path, spec in vary.items():
         try:

@@ -104,6 +104,8 @@ class SweepResult:
         Seconds the sweep took in this run (resumed points excluded).
     resumed : int
         Points read back from the CSV rather than solved in this run.
+    solved : list of int
+        The points solved in this run, in the order they finished.
     """
 
     problem: Problem
@@ -116,6 +118,7 @@ class SweepResult:
 
     @property
     def columns(self) -> list[str]:
+        """The CSV columns: ``point``, the swept paths, then `COLUMN_UNITS`."""
         return columns_of(self.axes)
 
     @property
@@ -138,6 +141,7 @@ class SweepResult:
         return [row.get(name) for row in self.rows]
 
     def count(self, status: str) -> int:
+        """How many points have this status."""
         return sum(row["status"] == status for row in self.rows)
 
     @property
@@ -147,12 +151,14 @@ class SweepResult:
                 and not any(row["status"] in TROUBLE for row in self.rows))
 
     def to_csv(self) -> str:
+        """The table as CSV text (floats as repr, so they read back exactly)."""
         return rows_to_csv(self.rows, self.columns)
 
     def write_csv(self, path: str | Path) -> None:
         write_atomic(path, self.to_csv())
 
     def to_dict(self) -> dict:
+        """Plain data for JSON: the grid, each column's unit and the rows."""
         return {"problem": self.problem.name, "task": self.settings.task,
                 "objective": self.objective,
                 "vary": {a.path: {"unit": a.unit, "values": list(a.values)} for a in self.axes},
@@ -169,6 +175,7 @@ def columns_of(axes: list[Axis]) -> list[str]:
 
 
 def rows_to_csv(rows: list[dict], columns: list[str]) -> str:
+    """CSV text of ``rows``; None and non-finite numbers become empty cells."""
     out = io.StringIO()
     writer = csv.DictWriter(out, columns, extrasaction="ignore", lineterminator="\n")
     writer.writeheader()
