@@ -171,6 +171,8 @@ BAD_VARY = [
     (["--vary", "uav.mass=100,110", "--vary", "uav.mass=120"], ["twice"]),
     (["--vary", "catapult.elevation=0.2,10"], ["catapult.elevation = 0.2", "radians"]),
     (["--vary", "uav.mass=120,130", "--resume"], ["--resume needs --csv"]),
+    (["--vary", "uav.mass=40,60"],  # valid mass, but outside optimise.variables' bounds
+     ["at the sweep point uav.mass = 40.0", "optimise.variables.uav.mass", "exclude"]),
 ]
 
 
