@@ -133,7 +133,7 @@ def shipped_problems() -> list[str]:
 def resolve(name_or_path: str | Path) -> Path:
     """A path to a problem file: an existing path, or a shipped problem's name."""
     path = Path(name_or_path)
-    if path.exists():
+    if path.is_file():  # a directory of the same name (a plots folder) is not a problem file
         return path
     name = path.name[:-5] if path.name.endswith(".yaml") else path.name
     shipped = resources.files("catapult_opt.problems").joinpath(f"{name}.yaml")
@@ -232,6 +232,8 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
                       f"cords.max_stretch = {cords['max_stretch']!r}")
     fidelity = _fidelity(v, model, errors)
     optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
+    if v.get("sweep") is not None:
+        _sweep_errors(v["sweep"], errors)
     if errors:
         return None  # type: ignore[return-value]
     env = dict(env, air_density=_air_density(env, fidelity))
@@ -379,6 +381,22 @@ def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
         return None
     return OptimisationSettings(o["objective"], measure, maximise, variables, intervals,
                                 int(o["substeps"]), o["verify_tolerance"])
+
+
+def _sweep_errors(sweep: dict, errors: list[str]) -> None:
+    """The ``sweep`` section's axes must name numeric keys and valid values."""
+    from .grid import GridError, axis
+
+    vary = sweep["vary"]
+    if not isinstance(vary, dict) or not vary:
+        errors.append(f"sweep.vary = {vary!r}: expected a mapping of path -> START:STOP:COUNT "
+                      "or a list of values, e.g. uav.mass: '120:190:36'")
+        return
+    for path, spec in vary.items():
+        try:
+            axis(str(path), spec)
+        except GridError as err:
+            errors.append(f"sweep.vary.{err}")
 
 
 def _intervals(spec, errors: list[str]) -> tuple[int, int, int] | None:
