@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import csv
 from dataclasses import dataclass
+from functools import cache
 from importlib import resources
 
 import numpy as np
@@ -128,8 +129,9 @@ def read_table(text: str) -> tuple[dict[str, list[tuple[float, float]]], float]:
     return tables, free_length
 
 
+@cache
 def shipped_cord(name: str) -> CordModel:
-    """The cord model fitted to a data table shipped with catapult_opt."""
+    """The cord model fitted to a data table shipped with catapult_opt (fitted once)."""
     if name not in SHIPPED_CURVES:
         raise KeyError(name)
     text = resources.files("catapult_opt.data").joinpath(f"{name}.csv").read_text("utf-8")

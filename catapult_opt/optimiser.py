@@ -4,9 +4,10 @@ The requirements enter the NLP with non-negative slacks under an exact
 penalty, so every solve returns a design: one whose slacks vanish is
 feasible, and otherwise the slacks say which requirement fails and by how
 much.  A free cord count is searched exactly: the relaxation orders the
-counts, then every count in the allowed range is solved, each warm-started
-from its solved neighbour, and the best feasible one is re-simulated before
-it is reported.
+counts; two solves with the count itself as the objective find the fewest
+and the most cords that can meet the requirements; every count between them
+is solved, each warm-started from its solved neighbour, and the best
+feasible one is re-simulated before it is reported.
 """
 
 from __future__ import annotations
@@ -66,10 +67,14 @@ class DesignSpace:
 
 @dataclass
 class CountResult:
-    """The best design found for one cord count."""
+    """The best design found for one cord count.
+
+    ``solution`` is None for a count outside the range the frontier solves
+    found feasible: it was not solved, and cannot meet the requirements.
+    """
 
     count: int
-    solution: Solution
+    solution: Solution | None
     feasible: bool
 
 
@@ -79,6 +84,7 @@ class Search:
 
     relaxed: Solution
     counts: list[CountResult]
+    frontier: dict = field(default_factory=dict)
     structure: Structure | None = None
     grid: Grid | None = None
     objective_scale: float = 1.0
@@ -126,7 +132,8 @@ class OptimisationResult:
         """Cord count -> IPOPT's status, for counts whose solve did not converge."""
         if self.search is None:
             return {}
-        return {r.count: r.solution.status for r in self.search.counts if not r.solution.success}
+        return {r.count: r.solution.status for r in self.search.counts
+                if r.solution is not None and not r.solution.success}
 
     @property
     def count_designs(self) -> dict:
@@ -173,7 +180,7 @@ class Optimiser:
                   "max_lift_coefficient": uav.max_lift_coefficient or 1.0,
                   "max_rail_length": req.max_rail_length or NO_LIMIT,
                   "objective_scale": objective_scale, "objective_weight": weight,
-                  "slack_weight": SLACK_WEIGHT}
+                  "slack_weight": SLACK_WEIGHT, "count_weight": 0.0}
         return np.array([values[name] for name in SETTINGS])
 
     def _solve(self, nlp: LaunchNLP, parameters, bounds, cold: _ColdStart,
@@ -206,7 +213,16 @@ class Optimiser:
         return float(s[0] / 10 + s[1] / 30 + s[2] / 10)
 
     def _search(self, problem, space, nlp, parameters, cold, warm: Search | None) -> Search:
-        """Solve every allowed cord count (or the one design) and classify each."""
+        """Solve the allowed cord counts (or the one design) and classify each.
+
+        With a free count, two more solves first find the fewest and the most
+        cords that can meet the requirements (the count itself the objective);
+        only the counts between them are solved one by one, and those outside
+        are reported as unable to meet the requirements.  When neither can
+        meet them, only the counts either side of the closer one are solved,
+        for the diagnosis.  Should a frontier solve fail, or the two disagree,
+        or leave no integer between them, every count is solved.
+        """
         bounds = nlp.bounds(space.lower, space.upper, space.scale)
         relaxed = self._solve(nlp, parameters, bounds, cold, warm and warm.relaxed)
         if "cord_count" not in space.free:
@@ -214,12 +230,34 @@ class Optimiser:
             return Search(relaxed, [self._classify(nlp, n, relaxed)])
         lo, hi = int(space.lower["cord_count"]), int(space.upper["cord_count"])
         j = space.free.index("cord_count")
+        frontier = {}
+        for sense in (1, -1):
+            settings = self._settings(problem, 1.0, 0.0)  # no objective: the count alone
+            settings[SETTINGS.index("count_weight")] = float(sense)
+            weights = np.concatenate([parameters[:-len(SETTINGS)], settings])
+            previous = warm.frontier.get(sense) if warm else None
+            frontier[sense] = self._solve(nlp, weights, bounds, cold, previous or relaxed)
+        candidates = range(lo, hi + 1)
+        ends = {s: nlp.block(f.w, "design")[j] * space.scale[j] for s, f in frontier.items()}
+        if all(f.success for f in frontier.values()):
+            slacks = {s: self._slack(nlp, f) for s, f in frontier.items()}
+            if max(slacks.values()) < FEASIBLE_SLACK:
+                between = range(max(lo, math.ceil(ends[1] - 1e-6)),
+                                min(hi, math.floor(ends[-1] + 1e-6)) + 1)
+                if len(between):
+                    candidates = between
+            elif min(slacks.values()) >= FEASIBLE_SLACK:
+                # no count can launch: the diagnosis needs only the counts nearest
+                # the design that comes closest
+                closest = ends[min(slacks, key=slacks.get)]
+                candidates = sorted({min(hi, max(lo, math.floor(closest))),
+                                     min(hi, max(lo, math.ceil(closest)))})
         centre = nlp.block(relaxed.w, "design")[j] * space.scale[j] if relaxed.success \
             else problem.launcher.cords.count
-        previous = {r.count: r.solution for r in warm.counts} if warm else {}
+        previous = {r.count: r.solution for r in warm.counts if r.solution} if warm else {}
         done: dict[int, Solution] = {}
-        results = []
-        for n in sorted(range(lo, hi + 1), key=lambda n: (abs(n - centre), n)):
+        results = [CountResult(n, None, False) for n in range(lo, hi + 1) if n not in candidates]
+        for n in sorted(candidates, key=lambda n: (abs(n - centre), n)):
             near = min(done, key=lambda m: abs(m - n), default=None)
             start = previous.get(n) or (done[near] if near is not None else relaxed)
             sol = self._solve(nlp, parameters, nlp.bounds(*space.fixing("cord_count", n),
@@ -227,7 +265,7 @@ class Optimiser:
             if sol.success:
                 done[n] = sol
             results.append(self._classify(nlp, n, sol))
-        return Search(relaxed, sorted(results, key=lambda r: r.count))
+        return Search(relaxed, sorted(results, key=lambda r: r.count), frontier=frontier)
 
     def _classify(self, nlp: LaunchNLP, count: int, sol: Solution) -> CountResult:
         return CountResult(count, sol, sol.success and self._slack(nlp, sol) < FEASIBLE_SLACK)
@@ -301,7 +339,8 @@ class Optimiser:
 
     def _infeasible(self, problem, nlp, search, simulator, stats) -> OptimisationResult:
         """The least-violation design, simulated, and what it fails by."""
-        solved = [r for r in search.counts if r.solution.success] or search.counts
+        tried = [r for r in search.counts if r.solution is not None]
+        solved = [r for r in tried if r.solution.success] or tried
         sol = min(solved, key=lambda r: self._slack(nlp, r.solution)).solution
         p = sol.figures["parameters"]
         check = verify(problem, p, sol.figures, simulator, problem.optimisation.verify_tolerance)
@@ -321,7 +360,8 @@ class _ColdStart:
     def w0(self) -> np.ndarray:
         if self._w0 is None:
             nlp, simulator, p0, scale = self._args
-            self._w0 = nlp.initial_guess(simulator.run(p0), p0, scale)
+            # the NLP ends at the farthest point (3); the guess needs no more
+            self._w0 = nlp.initial_guess(simulator.run(p0, until="farthest"), p0, scale)
         return self._w0
 
     def crude(self) -> np.ndarray:

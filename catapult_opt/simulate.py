@@ -1,6 +1,6 @@
 """Event-driven simulation of a launch, from the safety pin to rest.
 
-Each segment of constant `Mode` is integrated by CVODES (SUNDIALS, through
+Each segment of constant `Mode` is integrated by CVODES (SUNDIALS, Adams, through
 CasADi) on a time-scaled copy of the mode's right-hand side, so that the
 duration is a parameter.  Events are bracketed on a fine output grid and
 then located by Newton's method on that duration.  The work of every force
@@ -95,7 +95,9 @@ class Simulator:
             dae = {"x": y, "p": ca.vertcat(p, duration),
                    "ode": duration * self.dynamics.rhs(mode)(y, p),
                    "quad": duration * self.dynamics.power(mode)(y, p)}
+            # Adams: the launch is not stiff, and it needs fewer steps than BDF here
             opts = {"abstol": self.tolerance, "reltol": self.tolerance,
+                    "linear_multistep_method": "adams",
                     "max_num_steps": 20000, "disable_internal_warnings": True,
                     "show_eval_warnings": False}
             grid = np.linspace(0, 1, self.samples_per_chunk + 1)[1:]

@@ -30,7 +30,8 @@ OBJECTIVES = ("rail_length", "uav_mass", "cord_count", "efficiency", "peak_accel
 SLACKS = ("acceleration", "release_speed", "rail_length")
 #: the numbers of an NLP beside the model parameters, in order
 SETTINGS = ("max_acceleration", "stall_margin", "stall_speed", "max_lift_coefficient",
-            "max_rail_length", "objective_scale", "objective_weight", "slack_weight")
+            "max_rail_length", "objective_scale", "objective_weight", "slack_weight",
+            "count_weight")
 NO_LIMIT = 1e6
 
 
@@ -227,6 +228,8 @@ class LaunchNLP:
         slack_sum = slack[0] / 10 + slack[1] / 30 + slack[2] / 10
         f = (st["objective_weight"] * sense * measures[s.objective] / st["objective_scale"]
              + st["slack_weight"] * slack_sum)
+        if "cord_count" in free:  # +-1 asks for the fewest / most cords that can launch
+            f += st["count_weight"] * design[free.index("cord_count")]
 
         # common subexpressions: RK4 stages share the forces; halves the build time
         self.nlp = {"x": w, "p": ca.vertcat(p_model, scale, settings), "f": f,

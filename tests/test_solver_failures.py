@@ -6,6 +6,7 @@ import yaml
 
 import catapult_opt
 from catapult_opt.cli import main
+from catapult_opt.dynamics import PARAMETERS
 from catapult_opt.optimiser import Optimiser
 from catapult_opt.problem import from_dict
 from catapult_opt.report import optimisation_report
@@ -31,25 +32,34 @@ def test_unverifiable_design_is_not_reported_as_optimal(tmp_path, capsys):
 
 
 def test_a_count_whose_solve_fails_is_reported_with_its_status(monkeypatch):
+    """Counts 14-19 for 140 kg (17 and 18 can launch); every solve of 18 cords fails."""
     real = LaunchNLP.solve
     calls = {"n": 0}
 
-    def failing_for_19(self, parameters, bounds, w0, lam=None):
+    def failing_for_18(self, parameters, bounds, w0, lam=None):
         sol = real(self, parameters, bounds, w0, lam)
         lo, hi = bounds
-        design = self._blocks["design"]
-        if lo[design][0] == hi[design][0] and round(lo[design][0] * 20) == 19:
+        j = self.structure.free.index("cord_count")
+        k = self._blocks["design"].start + j
+        count = lo[k] * parameters[len(PARAMETERS) + j]   # design scale after the model's
+        if lo[k] == hi[k] and round(count) == 18:
             calls["n"] += 1
             return dataclasses.replace(sol, success=False, status="Maximum_Iterations_Exceeded")
         return sol
 
-    monkeypatch.setattr(LaunchNLP, "solve", failing_for_19)
-    problem = catapult_opt.load_problem("paper_min_rail")
-    result = Optimiser().optimise(problem)
+    monkeypatch.setattr(LaunchNLP, "solve", failing_for_18)
+    doc = dict(catapult_opt.load_problem("paper_min_rail").document)
+    doc["optimise"] = dict(doc["optimise"], variables={
+        "cords.count": {"min": 14, "max": 19},
+        "catapult.release_position": {"min": -1.5, "max": -0.5}})
+    doc["uav"] = dict(doc["uav"], mass=140.0)
+    doc["cords"] = dict(doc["cords"], count=17)
+    result = Optimiser().optimise(from_dict(doc))
     assert calls["n"] == 3   # warm, then cold from the simulated guess, then a straight line
-    assert result.failed_counts == {19: "Maximum_Iterations_Exceeded"}
-    assert 19 not in result.feasible_counts
-    assert result.feasible and result.design["cord_count"] == 20
+    assert result.failed_counts == {18: "Maximum_Iterations_Exceeded"}
+    assert set(result.feasible_counts) == {17}
+    assert result.feasible and result.design["cord_count"] == 17
     text = optimisation_report(result)
-    assert "19 cords: the solver failed (Maximum_Iterations_Exceeded)" in text
-    assert result.to_dict()["failed_counts"] == {"19": "Maximum_Iterations_Exceeded"}
+    assert "18 cords: the solver failed (Maximum_Iterations_Exceeded)" in text
+    assert "cannot meet them: 14-16, 19 cords" in text
+    assert result.to_dict()["failed_counts"] == {"18": "Maximum_Iterations_Exceeded"}
