@@ -8,8 +8,9 @@ catapult_opt is timed three ways, from the smallest unit of work to the whole jo
   cord count (cold: from the simulated guess; warm: from the previous optimum);
 * relax + round: the peer's own algorithm with catapult_opt's NLP, the relaxation
   then the rounded-up count (two IPOPT solves);
-* optimise(): everything the tool does before it reports, the relaxation, every
-  count from 1 to 20, and the re-simulation of the optimum to rest.
+* optimise(): everything the tool does before it reports: the relaxation, the
+  two frontier solves that bound the feasible cord counts (fewest, most), every
+  count between them, and the re-simulation of the optimum.
 
 The peer (benchmarks/peer.py) is SLSQP over solve_ivp RK45 with events, its
 count rounded up and re-solved.  Medians over --runs repetitions.
@@ -115,7 +116,7 @@ def main() -> None:
     rows = [("one NLP at the optimum count", t_one_cold, t_one_warm, one_cold.iterations,
              one_warm.iterations),
             ("relax + round (the peer's algorithm)", t_rr_cold, t_rr_warm, None, None),
-            ("optimise(): all 20 counts + re-simulation", t_full_cold, t_full_warm,
+            ("optimise(): exact count search + verify", t_full_cold, t_full_warm,
              full.solver["iterations"], None)]
     print(f"  {'catapult_opt':<42} {'cold':>8} {'warm':>8} {'peer/warm':>10} "
           f"{'(build+cold)/peer':>18}")

@@ -3,7 +3,9 @@
     python benchmarks/bench_sweep.py [--runs 3] [--points 36]
 
 uav.mass runs from 120 to 190 kg.  catapult_opt solves each point the way
-``optimise`` does (every cord count 1-20, each verified by re-simulation),
+``optimise`` does (the relaxation, the two frontier solves that bound the
+feasible cord counts, every count between them, the optimum verified by
+re-simulation),
 warm-started along the sweep; with 2 workers each process takes half the grid
 and builds its own NLP, and the time includes starting the processes.  The
 peer (benchmarks/peer.py: SLSQP over solve_ivp, count relaxed, rounded up and
@@ -122,8 +124,8 @@ def main() -> None:
           f"{m_peer / m_two:.2f}x (target: 20x with 1 worker: "
           f"{'met' if m_peer / m_one >= 20 else 'NOT met'})")
     print(f"  scaling 1 -> 2 workers: {m_one / m_two:.2f}x")
-    print(f"  per point, catapult_opt: {statistics.mean(solves):.1f} IPOPT solves (every "
-          f"cord count), {statistics.mean(iters):.1f} iterations (median "
+    print(f"  per point, catapult_opt: {statistics.mean(solves):.1f} IPOPT solves "
+          f"(relaxation, frontier, counts), {statistics.mean(iters):.1f} iterations (median "
           f"{statistics.median(iters):g}), "
           f"{statistics.mean(r['solve_time'] for r in one.rows) * 1e3:.1f} ms in IPOPT, "
           f"{statistics.mean(r['time'] for r in one.rows) * 1e3:.1f} ms in all")
