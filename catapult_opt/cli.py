@@ -34,20 +34,32 @@ def _check_output(out: str | None, problem_path: Path) -> None:
         raise UsageError(f"output {out}: directory {parent} is not writable")
 
 
+def _problem(args, *outputs: str | None):
+    """The command's problem file and the problem in it, once its outputs are checked."""
+    path = resolve(args.problem)
+    for out in outputs:
+        _check_output(out, path)
+    return path, load_problem(path)
+
+
+def _write_json(path: str | None, data: dict) -> None:
+    from .report import write_json
+
+    if path:
+        write_json(path, data)
+        print(f"\nwrote {path}")
+
+
 def cmd_simulate(args) -> int:
     from .performance import simulate
     from .plots import launch_figures
-    from .report import simulation_report, write_json
+    from .report import simulation_report
 
-    path = resolve(args.problem)
-    _check_output(args.json, path)
-    problem = load_problem(path)
+    _, problem = _problem(args, args.json)
     trajectory, perf = simulate(problem)
     print(simulation_report(problem, perf))
-    if args.json:
-        write_json(args.json, {"problem": problem.name, "fidelity": problem.fidelity,
-                               **perf.to_dict()})
-        print(f"\nwrote {args.json}")
+    _write_json(args.json, {"problem": problem.name, "fidelity": problem.fidelity,
+                            **perf.to_dict()})
     if args.plots:
         files = launch_figures(trajectory, problem.launcher.cords.model, args.plots,
                                problem.requirements.max_acceleration)
@@ -59,19 +71,15 @@ def cmd_optimise(args) -> int:
     from .optimiser import optimise
     from .performance import simulator_for
     from .plots import count_figure, launch_figures
-    from .report import OBJECTIVE_UNITS, optimisation_report, write_json
+    from .report import OBJECTIVE_UNITS, optimisation_report
 
-    path = resolve(args.problem)
-    _check_output(args.json, path)
-    problem = load_problem(path)
+    path, problem = _problem(args, args.json)
     if problem.optimisation is None:
         raise ProblemError(str(path), ["optimise: missing section; add optimise.objective "
                                        "and optimise.variables (see the README)"])
     result = optimise(problem)
     print(optimisation_report(result))
-    if args.json:
-        write_json(args.json, result.to_dict())
-        print(f"\nwrote {args.json}")
+    _write_json(args.json, result.to_dict())
     if args.plots and result.solution is not None:
         o = problem.optimisation
         # the verification stops at the farthest point; the figures go on to rest
@@ -88,16 +96,11 @@ def cmd_optimise(args) -> int:
 
 def cmd_compare(args) -> int:
     from .compare import compare, comparison_report
-    from .report import write_json
 
-    path = resolve(args.problem)
-    _check_output(args.json, path)
-    problem = load_problem(path)
+    _, problem = _problem(args, args.json)
     result = compare(problem, breakdown=not args.no_breakdown)
     print(comparison_report(result))
-    if args.json:
-        write_json(args.json, result.to_dict())
-        print(f"\nwrote {args.json}")
+    _write_json(args.json, result.to_dict())
     return 0
 
 
@@ -107,9 +110,6 @@ def cmd_sweep(args) -> int:
     from .sweep import SweepError, sweep
     from .sweep_plots import sweep_figures
 
-    path = resolve(args.problem)
-    for out in (args.csv, args.json):
-        _check_output(out, path)
     if args.resume and not args.csv:
         raise UsageError("--resume needs --csv OUT, the CSV of the sweep to continue")
     if args.workers is not None and args.workers < 1:
@@ -120,7 +120,7 @@ def cmd_sweep(args) -> int:
         raise UsageError(f"--vary {err}") from None
     if axes and len({a.path for a in axes}) < len(axes):
         raise UsageError("--vary: the same key is given twice")
-    problem = load_problem(path)
+    _, problem = _problem(args, args.csv, args.json)
     finished = []
     try:
         result = sweep(problem, axes, args.task, args.workers, csv_path=args.csv,

@@ -25,6 +25,7 @@ from .dynamics import CORRECTIONS, corrections_of
 from .optimiser import Optimiser
 from .performance import Performance, simulate
 from .problem import FULL_ONLY, Problem, ProblemError
+from .progress import Progress
 
 #: the acceleration limit, in g, that stands for "no limit" in the mass search
 NO_ACCELERATION_LIMIT = 1000.0
@@ -122,17 +123,27 @@ def compare(problem: Problem, optimiser: Optimiser | None = None,
     base = paper_problem(problem)
     speed = problem.requirements.stall_margin * problem.launcher.stall_speed()
 
-    def variant(label: str, p: Problem) -> Variant:
-        _, perf = simulate(p)
-        return Variant(label, p.fidelity, perf, _launch_mass(p, optimiser),
-                       _launch_mass(p.with_values({"requirements.max_acceleration":
-                                                   NO_ACCELERATION_LIMIT}), optimiser))
+    chosen = [c for c in CORRECTIONS if c in on] if breakdown else []
+    progress = Progress(2 + 2 * len(chosen), label="compare", unit="variants")
+    finished = 0
 
-    result = Comparison(problem, speed, variant("paper", base), variant("full", problem))
-    if breakdown:
-        for c in (c for c in CORRECTIONS if c in on):
+    def variant(label: str, p: Problem) -> Variant:
+        nonlocal finished
+        _, perf = simulate(p)
+        v = Variant(label, p.fidelity, perf, _launch_mass(p, optimiser),
+                    _launch_mass(p.with_values({"requirements.max_acceleration":
+                                                NO_ACCELERATION_LIMIT}), optimiser))
+        finished += 1
+        progress.update(finished)
+        return v
+
+    try:
+        result = Comparison(problem, speed, variant("paper", base), variant("full", problem))
+        for c in chosen:
             result.alone[c] = variant(c, with_corrections(problem, {c}))
             result.left_out[c] = variant(c, with_corrections(problem, on - {c}))
+    finally:
+        progress.close()
     return result
 
 

@@ -26,11 +26,13 @@ class Progress:
         Seconds before the bar first appears, so quick runs print nothing.
     enabled : bool, optional
         Force the bar on or off; by default on when ``stream`` is a terminal.
+    unit : str
+        What the items are, for the count.
     """
 
     def __init__(self, total: int, label: str = "sweep", stream: TextIO | None = None,
-                 delay: float = 2.0, enabled: bool | None = None):
-        self.total, self.label, self.delay = total, label, delay
+                 delay: float = 2.0, enabled: bool | None = None, unit: str = "points"):
+        self.total, self.label, self.delay, self.unit = total, label, delay, unit
         self.stream = stream if stream is not None else sys.stderr
         isatty = getattr(self.stream, "isatty", None)
         self.enabled = enabled if enabled is not None else bool(isatty and isatty())
@@ -47,7 +49,7 @@ class Progress:
         left = elapsed / done * (self.total - done) if done else float("nan")
         eta = f"~{left:.0f} s left" if done else "estimating"
         self.stream.write(f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] "
-                          f"{done}/{self.total} points, {elapsed:.0f} s, {eta}   ")
+                          f"{done}/{self.total} {self.unit}, {elapsed:.0f} s, {eta}   ")
         self.stream.flush()
         self.drawn = True
 
