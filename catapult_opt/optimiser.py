@@ -382,15 +382,15 @@ def diagnose(problem: Problem, check: Verification, converged: bool) -> list[str
     need = req.stall_margin * perf.stall_speed
     m = perf.margins
     # a shortfall within the verification tolerance is the NLP's rounding, not a cause
-    tol = problem.optimisation.verify_tolerance
-    if m["acceleration"] < -tol * req.max_acceleration:
+    failing = perf.failing(req, problem.optimisation.verify_tolerance)
+    if "acceleration" in failing:
         lines.append(f"peak acceleration {perf.peak_acceleration_g:.2f} g exceeds the "
                      f"{req.max_acceleration:g} g limit by {-m['acceleration']:.2f} g")
-    if m["release_speed"] < -tol * need:
+    if "release_speed" in failing:
         lines.append(f"release speed {perf.release_speed:.2f} m/s is {-m['release_speed']:.2f}"
                      f" m/s short of the {need:.2f} m/s needed ({req.stall_margin:g} x "
                      f"v_stall {perf.stall_speed:.2f} m/s)")
-    if "rail_length" in m and m["rail_length"] < -tol * req.max_rail_length:
+    if "rail_length" in failing:
         lines.append(f"the rail needed, {perf.rail_length:.3f} m, is {-m['rail_length']:.3f} m"
                      f" longer than the {req.max_rail_length:g} m allowed")
     if len(lines) == 1:

@@ -59,6 +59,19 @@ class Performance:
         """The launch released the UAV and every requirement holds."""
         return self.failure is None and all(m >= 0 for m in self.margins.values())
 
+    def limits(self, requirements) -> dict:
+        """Each requirement's limit in its unit (g, m/s, m): what a margin is relative to."""
+        out = {"acceleration": requirements.max_acceleration,
+               "release_speed": requirements.stall_margin * self.stall_speed}
+        if "rail_length" in self.margins:
+            out["rail_length"] = requirements.max_rail_length
+        return out
+
+    def failing(self, requirements, tolerance: float = 0.0) -> list[str]:
+        """The requirements whose margin falls short by more than ``tolerance`` of the limit."""
+        limits = self.limits(requirements)
+        return [k for k, m in self.margins.items() if not m >= -tolerance * limits[k]]
+
     def to_dict(self) -> dict:
         """Plain data for JSON."""
         d = {

@@ -29,8 +29,14 @@ def _fmt(value: float, spec: str) -> str:
         else format(value, spec)
 
 
-def requirement_lines(perf: Performance, problem: Problem) -> list[str]:
-    """One line per requirement: the figure, the limit, the margin, and OK/FAILS."""
+def requirement_lines(perf: Performance, problem: Problem, tolerance: float = 0.0
+                      ) -> list[str]:
+    """One line per requirement: the figure, the limit, the margin, and OK/FAILS.
+
+    A shortfall no larger than ``tolerance`` of the limit (the optimiser's
+    verification tolerance) is marked as within it rather than as failing.
+    """
+    failing = perf.failing(problem.requirements, tolerance)
     req = problem.requirements
     need = req.stall_margin * perf.stall_speed
     rows = [
@@ -43,8 +49,15 @@ def requirement_lines(perf: Performance, problem: Problem) -> list[str]:
     if "rail_length" in perf.margins:
         rows.append((f"rail length <= {req.max_rail_length:g} m",
                      f"{perf.rail_length:.3f} m", perf.margins["rail_length"], "m"))
+    keys = ["acceleration", "release_speed", "rail_length"]
+
+    def verdict(key: str, margin: float) -> str:
+        if key in failing:
+            return "FAILS"
+        return "OK" if margin >= 0 else f"OK within {tolerance * 100:g} %"
+
     return [f"  {name:<36} {value:<28} margin {_fmt(margin, '+.4g')} {unit:<4} "
-            f"{'OK' if margin >= 0 else 'FAILS'}" for name, value, margin, unit in rows]
+            f"{verdict(key, margin)}" for key, (name, value, margin, unit) in zip(keys, rows)]
 
 
 def simulation_report(problem: Problem, perf: Performance) -> str:
@@ -179,7 +192,8 @@ def optimisation_report(result) -> str:
                            ("peak_acceleration_g", "peak acceleration (g)")):
             lines.append(f"  {label:<24} {sol.get(key, float('nan')):>12.6g} "
                          f"{getattr(perf, key):>12.6g} {check.agreement[key]:>10.1e}")
-        lines += ["", "Requirements, from the simulation"] + requirement_lines(perf, problem)
+        lines += ["", "Requirements, from the simulation"] + requirement_lines(perf, problem,
+                                                                              tol)
     if result.diagnosis:
         lines += ["", "Diagnosis"] + [f"  {line}" for line in result.diagnosis]
     s = result.solver

@@ -72,11 +72,7 @@ def verify(problem: Problem, p: np.ndarray, nlp_figures: dict, simulator: Simula
         if not agreement[name] <= tolerance:
             problems.append(f"{name}: NLP {nlp_figures[name]:.6g}, simulation {sim:.6g} "
                             f"(relative difference {agreement[name]:.2e} > {tolerance:g})")
-    req = problem.requirements
-    scales = {"acceleration": req.max_acceleration,
-              "release_speed": req.stall_margin * perf.stall_speed,
-              "rail_length": req.max_rail_length or 1.0}
-    for name, margin in perf.margins.items():
-        if not margin >= -tolerance * scales[name]:
-            problems.append(f"requirement {name} fails in the simulation: margin {margin:.4g}")
+    for name in perf.failing(problem.requirements, tolerance):
+        problems.append(f"requirement {name} fails in the simulation: margin "
+                        f"{perf.margins[name]:.4g}")
     return Verification(not problems, perf, trajectory, agreement, problems)
