@@ -34,11 +34,29 @@ def _check_output(out: str | None, problem_path: Path) -> None:
         raise UsageError(f"output {out}: directory {parent} is not writable")
 
 
+def _check_plots(directory: str | None) -> None:
+    """Refuse, before any work, a figures directory that cannot be one."""
+    if not directory:
+        return
+    target = Path(directory)
+    if target.exists() and not target.is_dir():
+        raise UsageError(f"--plots {directory} is a file; expected a directory for the figures")
+    parent = target.resolve()
+    while not parent.exists():
+        parent = parent.parent
+    if not os.access(parent, os.W_OK):
+        raise UsageError(f"--plots {directory}: directory {parent} is not writable")
+
+
 def _problem(args, *outputs: str | None):
     """The command's problem file and the problem in it, once its outputs are checked."""
     path = resolve(args.problem)
-    for out in outputs:
+    given = [out for out in outputs if out]
+    if len({Path(out).resolve() for out in given}) < len(given):
+        raise UsageError(f"outputs {', '.join(given)}: two outputs name the same file")
+    for out in given:
         _check_output(out, path)
+    _check_plots(getattr(args, "plots", None))
     return path, load_problem(path)
 
 

@@ -4,7 +4,8 @@
 same simulation and optimisation code under
 
 - ``paper``: the paper's model, with the inputs it has no use for removed
-  and the full problem's air density;
+  (the air density is the one given, sea level if none: the ISA density at
+  the altitude is the atmosphere correction's contribution);
 - ``full``: every correction the problem switches on;
 - each correction alone (on top of the paper's model) and each correction
   left out (of the full model), so that interactions show.
@@ -95,11 +96,15 @@ class Comparison:
 
 
 def paper_problem(problem: Problem) -> Problem:
-    """The problem under fidelity paper: full-only inputs removed, same air density."""
+    """The problem under fidelity paper: full-only inputs removed.
+
+    Its air density is the one given (sea level if none), as in every variant
+    without the atmosphere correction, so that "atmosphere alone" carries the
+    whole effect of the altitude and no other row does.
+    """
     changes: dict = {"fidelity": "paper"}
     changes.update({f"corrections.{c}": None for c in CORRECTIONS})
     changes.update({path: None for path in FULL_ONLY})
-    changes["environment.air_density"] = problem.launcher.environment.air_density
     return problem.with_values(changes)
 
 
@@ -129,7 +134,7 @@ def compare(problem: Problem, optimiser: Optimiser | None = None,
 
     def variant(label: str, p: Problem) -> Variant:
         nonlocal finished
-        _, perf = simulate(p)
+        _, perf = simulate(p, optimiser.simulator(p))
         v = Variant(label, p.fidelity, perf, _launch_mass(p, optimiser),
                     _launch_mass(p.with_values({"requirements.max_acceleration":
                                                 NO_ACCELERATION_LIMIT}), optimiser))

@@ -150,6 +150,11 @@ class Mode:
         return "unloading" if self.side > 0 else "loading"
 
 
+def side_of(x: float) -> int:
+    """The `Mode.side` of a position: +1 behind pulley (9) (position (1) included), else -1."""
+    return 1 if x >= 0 else -1
+
+
 def parameter_values(launcher: Launcher) -> np.ndarray:
     """The parameter vector of a launcher, in SI units (elevation in rad)."""
     u, c, k, e = launcher.uav, launcher.catapult, launcher.cords, launcher.environment
@@ -367,7 +372,7 @@ class Dynamics:
         the friction: the trolley stays put unless the force of the mode it
         would move in points that way.
         """
-        side = 1 if x >= 0 else -1
+        side = side_of(x)
         y = np.array([x, 0.0])
         total = {}
         for s in (1, -1):

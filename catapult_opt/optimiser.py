@@ -22,7 +22,15 @@ from .performance import simulator_for
 from .problem import Problem, ProblemError
 from .schema import DESIGN_VARIABLES
 from .simulate import Simulator
-from .transcription import NO_LIMIT, SETTINGS, Grid, LaunchNLP, Solution, Structure
+from .transcription import (
+    NO_LIMIT,
+    SETTINGS,
+    Grid,
+    LaunchNLP,
+    Solution,
+    Structure,
+    scaled_slack,
+)
 from .verify import Verification, verify
 
 SLACK_WEIGHT = 1e3      # exact penalty on the scaled requirement violations
@@ -209,8 +217,7 @@ class Optimiser:
 
     @staticmethod
     def _slack(nlp: LaunchNLP, sol: Solution) -> float:
-        s = nlp.block(sol.w, "slack")
-        return float(s[0] / 10 + s[1] / 30 + s[2] / 10)
+        return float(scaled_slack(nlp.block(sol.w, "slack")))
 
     def _search(self, problem, space, nlp, parameters, cold, warm: Search | None) -> Search:
         """Solve the allowed cord counts (or the one design) and classify each.
@@ -321,6 +328,10 @@ class Optimiser:
                        * _measure(o.measure, r.solution.figures))
             check = verify(problem, best.solution.figures["parameters"], best.solution.figures,
                            simulator, o.verify_tolerance)
+            sol = best.solution
+            if check.ok:
+                sol, check = self._back_off(problem, space, nlp, parameters, cold, best, check,
+                                            simulator)
             if check.ok or refinements == MAX_REFINEMENTS:
                 break
             grid, refinements, warm = grid.refined(), refinements + 1, None
@@ -330,12 +341,51 @@ class Optimiser:
                  "refinements": refinements}
         if not feasible:
             return self._infeasible(problem, nlp, search, simulator, stats)
-        sol = best.solution
+        counts = {r.count: _measure(o.measure, r.solution.figures) for r in feasible}
+        counts[best.count] = _measure(o.measure, sol.figures)
         return OptimisationResult(
             problem, _design(sol.figures["parameters"]), _measure(o.measure, sol.figures),
-            sol.figures["rail_length"], check.ok,
-            {r.count: _measure(o.measure, r.solution.figures) for r in feasible},
+            sol.figures["rail_length"], check.ok, counts,
             check, stats, [] if check.ok else check.problems, sol, search)
+
+    def _back_off(self, problem, space, nlp, parameters, cold, best, check, simulator):
+        """Move each limit the simulation misses by 1.5 times the shortfall; solve again.
+
+        On its shooting grid the NLP puts an active requirement a hair either
+        side of its limit (by the RK4 error, within the verification
+        tolerance). Solving again, warm, with that limit tightened by the
+        shortfall the simulation found gives a design the simulation confirms
+        with margins >= 0, for a change in the objective of the same small
+        order.  The problem's own limits are what the verification checks.
+        """
+        sol = best.solution
+        settings = parameters[-len(SETTINGS):].copy()
+        at = SETTINGS.index
+        bounds = (nlp.bounds(*space.fixing("cord_count", best.count), space.scale)
+                  if "cord_count" in space.free
+                  else nlp.bounds(space.lower, space.upper, space.scale))
+        for _ in range(2):
+            perf = check.performance
+            short = {k: -m for k, m in perf.margins.items() if m < 0}
+            if not short:
+                break
+            if "acceleration" in short:
+                settings[at("max_acceleration")] -= 1.5 * short["acceleration"]
+            if "release_speed" in short:
+                need = problem.requirements.stall_margin * perf.stall_speed
+                settings[at("stall_margin")] *= (need + 1.5 * short["release_speed"]) / need
+            if "rail_length" in short:
+                settings[at("max_rail_length")] -= 1.5 * short["rail_length"]
+            again = self._solve(nlp, np.concatenate([parameters[:-len(SETTINGS)], settings]),
+                                bounds, cold, sol)
+            if not (again.success and self._slack(nlp, again) < FEASIBLE_SLACK):
+                break
+            recheck = verify(problem, again.figures["parameters"], again.figures, simulator,
+                             problem.optimisation.verify_tolerance)
+            if not recheck.ok:
+                break
+            sol, check = again, recheck
+        return sol, check
 
     def _infeasible(self, problem, nlp, search, simulator, stats) -> OptimisationResult:
         """The least-violation design, simulated, and what it fails by."""

@@ -96,7 +96,7 @@ def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Perform
     """The figures of a simulated launch of ``problem`` (parameter vector ``p``)."""
     g = trajectory.gravity
     aboard = trajectory.aboard
-    peak = float(np.max(np.abs(trajectory.a[aboard]))) / g if aboard.any() else np.nan
+    peak = trajectory.peak_aboard / g if aboard.any() else np.nan
     release, rest = trajectory.event("release"), trajectory.event("rest")
     nan = float("nan")
     speed = abs(release["v"]) if release else 0.0

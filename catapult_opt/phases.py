@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .dynamics import Mode
+from .dynamics import Mode, side_of
 
 POWER_STROKE = "power stroke"
 INERTIAL_RUN = "inertial run"
@@ -62,4 +62,4 @@ def after_position_event(segment: Segment) -> Segment:
 
 def after_turning_point(x: float, direction: int) -> Segment:
     """The oscillation segment that starts at a turning point at ``x``."""
-    return Segment(OSCILLATION, Mode(False, 1 if x > 0 else -1, direction))
+    return Segment(OSCILLATION, Mode(False, side_of(x), direction))

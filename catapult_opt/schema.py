@@ -42,6 +42,9 @@ class Number:
         """None if ``value`` fits, else what was expected."""
         expected = self.describe_range() + (f" ({self.unit})" if self.unit != "-" else "")
         if isinstance(value, bool) or not isinstance(value, (int, float)):
+            if isinstance(value, str) and _reads_as_number(value):
+                return (f"expected {expected}; YAML read {value} as text (write it with a "
+                        f"decimal point, e.g. {float(value):.1e})")
             return f"expected {expected}"
         if not math.isfinite(value):
             return f"expected a finite number: {expected}"
@@ -133,6 +136,14 @@ class Section:
     doc: str
     keys: dict = field(default_factory=dict)
     required: bool = True
+
+
+def _reads_as_number(text: str) -> bool:
+    """Whether text that YAML left a string (such as ``1e-3``) is a number to Python."""
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
 
 
 def _did_you_mean(word: str, options) -> str:

@@ -45,6 +45,15 @@ class Trajectory:
         The UAV is still on the trolley.
     events : list of dict
         ``{"t", "x", "v", "kind", "phase"}`` for each event, in order.
+    failure : str or None
+        Why the launch ended early, if it did.
+    start_position : float
+        x0 in m.
+    gravity : float
+        g in m/s^2.
+    peak_aboard : float
+        Largest |x''| in m/s^2 while the UAV is aboard, local maxima refined
+        between samples.
     """
 
     t: np.ndarray
@@ -58,6 +67,7 @@ class Trajectory:
     failure: str | None = None
     start_position: float = 0.0
     gravity: float = 9.81
+    peak_aboard: float = float("nan")
 
     def event(self, kind: str) -> dict | None:
         """The first event of a kind (``"release"``, ``"farthest"``, ``"rest"``, ...)."""
@@ -170,7 +180,9 @@ class Simulator:
                     break
                 ys.append(np.asarray(out["xf"]).ravel())
                 qs.append(qs[-1] + np.asarray(out["qf"]).ravel())
-            ys, qs = np.column_stack(ys[1:]), np.column_stack(qs[1:])
+            # without a single step, only the start comes back: the caller stops there
+            ys, qs = np.column_stack(ys), np.column_stack(qs)
+            return ys, w[:, None] + qs
         return (np.column_stack([y, ys]),
                 w[:, None] + np.column_stack([np.zeros(len(FORCES)), qs]))
 
@@ -202,6 +214,10 @@ class Simulator:
             samples.add(t, y, w, segment)
             ev = segment.events(release_position)
             grid_y, grid_w = self._scan(segment, y, w, p)
+            if grid_y.shape[1] == 1:
+                failure = (f"the integration fails at t = {t:.4f} s, x = {y[0]:.4f} m "
+                           f"(CVODES cannot take a step in the {segment.phase})")
+                break
             direction = segment.mode.direction
             crossed = [np.nonzero(self._indicator(e, grid_y, direction)[1:] <= 0)[0] for e in ev]
             fired = [(c[0], i) for i, c in enumerate(crossed) if c.size]
@@ -234,7 +250,54 @@ class Simulator:
                         "phase": phase} for label in labels]
             if until in labels:
                 break
-        return samples.trajectory(self.dynamics, p, events, failure, x0)
+        trajectory = samples.trajectory(self.dynamics, p, events, failure, x0)
+        trajectory.peak_aboard = self._peak_aboard(trajectory, samples.segments, p)
+        return trajectory
+
+    def _peak_aboard(self, tr: Trajectory, segments: list[Segment], p: np.ndarray) -> float:
+        """Largest |x''| in m/s^2 while the UAV is aboard, between samples too.
+
+        Each sample that is a local maximum of |a| inside a segment is refined
+        by a golden-section search over the two steps around it, integrating
+        from the sample before; events and segment ends are samples already.
+        """
+        aboard = np.nonzero(tr.aboard)[0]
+        if not aboard.size:
+            return float("nan")
+        peak = float(np.max(np.abs(tr.a[aboard])))
+        mag = np.abs(tr.a)
+        for j in aboard:
+            if j == 0 or j + 1 >= len(tr.t) or not (segments[j - 1] == segments[j]
+                                                    == segments[j + 1]):
+                continue
+            if mag[j] < mag[j - 1] or mag[j] < mag[j + 1] or mag[j] < 0.5 * peak:
+                continue
+            peak = max(peak, self._refine_peak(segments[j], tr, j, p))
+        return peak
+
+    def _refine_peak(self, segment: Segment, tr: Trajectory, j: int, p: np.ndarray) -> float:
+        one = self._integrator(segment)[1]
+        rhs = self.dynamics.rhs(segment.mode)
+        y0, t0 = np.array([tr.x[j - 1], tr.v[j - 1]]), tr.t[j - 1]
+
+        def magnitude(t: float) -> float:
+            y = np.asarray(one(x0=y0, p=np.append(p, t - t0))["xf"]).ravel()
+            return abs(float(rhs(y, p)[1]))
+
+        lo, hi = t0, tr.t[j + 1]
+        ratio = (np.sqrt(5) - 1) / 2
+        a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
+        fa, fb = magnitude(a), magnitude(b)
+        for _ in range(30):  # (0.618)^30 of a 4 ms bracket: below 1e-8 s
+            if fa > fb:
+                hi, b, fb = b, a, fa
+                a = hi - ratio * (hi - lo)
+                fa = magnitude(a)
+            else:
+                lo, a, fa = a, b, fb
+                b = lo + ratio * (hi - lo)
+                fb = magnitude(b)
+        return max(fa, fb, abs(tr.a[j]))
 
     def _next(self, segment: Segment, kind: str, y: np.ndarray, p: np.ndarray):
         """After an event: the next segment (None at the end), event names, failure."""

@@ -26,8 +26,15 @@ from .phases import LAUNCH_SEQUENCE
 
 #: objective name -> what it measures
 OBJECTIVES = ("rail_length", "uav_mass", "cord_count", "efficiency", "peak_acceleration")
-#: requirement slacks, in the order of the ``slack`` block
+#: requirement slacks, in the order of the ``slack`` block, and the typical size
+#: of each (g, m/s, m) that scales it in the penalty and the feasibility test
 SLACKS = ("acceleration", "release_speed", "rail_length")
+SLACK_SCALES = (10.0, 30.0, 10.0)
+
+
+def scaled_slack(slack) -> float:
+    """The requirement violation of a slack vector, each in its typical size."""
+    return sum(slack[i] / c for i, c in enumerate(SLACK_SCALES))
 #: the numbers of an NLP beside the model parameters, in order
 SETTINGS = ("max_acceleration", "stall_margin", "stall_speed", "max_lift_coefficient",
             "max_rail_length", "objective_scale", "objective_weight", "slack_weight",
@@ -225,7 +232,7 @@ class LaunchNLP:
         measures = {"rail_length": rail, "uav_mass": p.uav_mass, "cord_count": p.cord_count,
                     "efficiency": efficiency, "peak_acceleration": peak}
         sense = -1.0 if s.maximise else 1.0
-        slack_sum = slack[0] / 10 + slack[1] / 30 + slack[2] / 10
+        slack_sum = scaled_slack(slack)
         f = (st["objective_weight"] * sense * measures[s.objective] / st["objective_scale"]
              + st["slack_weight"] * slack_sum)
         if "cord_count" in free:  # +-1 asks for the fewest / most cords that can launch
@@ -321,7 +328,7 @@ class LaunchNLP:
                                np.interp(times, t, supplied[rows])])
                 durations.append(t[-1] - t[0])
             else:
-                xs, dur = _crude_phase(k, n, p)
+                xs, dur = _crude_phase(k, n, p, self.structure.fidelity)
                 durations.append(dur)
             w[self._blocks[f"X{k}"]] = xs[:self.n_states].T.ravel()
         w[self._blocks["durations"]] = durations
@@ -331,9 +338,9 @@ class LaunchNLP:
         return w
 
 
-def _crude_phase(k: int, n: int, p: np.ndarray) -> tuple[np.ndarray, float]:
+def _crude_phase(k: int, n: int, p: np.ndarray, fidelity: str) -> tuple[np.ndarray, float]:
     """A straight-line guess of a phase when the simulation did not reach it."""
-    x0 = 2 * p[PARAMETERS.index("stretch")] * p[PARAMETERS.index("free_length")]
+    x0 = float(start_position(Params(p), fidelity))
     xr = p[PARAMETERS.index("release_position")]
     v = 20.0
     ends = [(x0, 0.0, 0.0, -v), (0.0, xr, -v, -v), (xr, xr - 1.0, -v, 0.0)][k]

@@ -77,3 +77,19 @@ def test_output_that_is_a_directory_is_refused_before_any_work(tmp_path):
     r = run_cli("simulate", "paper_example", "--json", str(tmp_path))
     assert r.returncode == 2 and "is a directory" in r.stderr
     assert r.stdout == ""  # refused before simulating
+
+
+def test_plots_path_that_is_a_file_is_refused_before_any_work(tmp_path):
+    afile = tmp_path / "figures"
+    afile.write_text("not a directory")
+    r = run_cli("simulate", "paper_example", "--plots", str(afile))
+    assert r.returncode == 2 and "is a file; expected a directory" in r.stderr
+    assert r.stdout == "" and afile.read_text() == "not a directory"
+
+
+def test_two_outputs_on_one_file_are_refused(tmp_path):
+    out = tmp_path / "both.out"
+    r = run_cli("sweep", "paper_max_mass", "--vary", "uav.thrust=200:300:2", "--csv", str(out),
+                "--json", str(out))
+    assert r.returncode == 2 and "two outputs name the same file" in r.stderr
+    assert not out.exists()

@@ -349,3 +349,12 @@ def test_compare_puts_the_paper_beside_the_full_model(paper_run, optimiser):
     assert at.release_speed == pytest.approx(30.0, rel=TOL)
     assert heavier.release_speed < 30.0
     assert "Heaviest UAV launched at 30.00 m/s" in comparison_report(result)
+
+
+def test_peak_between_samples_is_refined():
+    """The dead-centre spike of paper_vs_full: 2 ms samples, refined, match 0.2 ms samples."""
+    problem = catapult_opt.load_problem("paper_vs_full")
+    _, fine = simulate(problem)                                    # 0.2 ms output grid
+    _, coarse = simulate(problem.with_values({"simulation.step": 2e-3}))
+    assert fine.peak_acceleration_g > 15.0                         # the spike, not the start
+    assert coarse.peak_acceleration_g == pytest.approx(fine.peak_acceleration_g, rel=1e-6)

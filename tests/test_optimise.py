@@ -59,12 +59,15 @@ def test_max_mass_is_about_175kg(optimiser):
     assert result.objective == mass
     for figure in ("rail_length", "release_speed", "peak_acceleration_g"):
         assert result.verified.agreement[figure] <= TOL
-    # the speed requirement is what limits the mass: 0.5 kg more fails it in simulation
+    # the reported mass launches in simulation, with every margin >= 0 ...
+    assert result.verified.performance.feasible
+    assert result.to_dict()["verified"]["requirements_met"] is True
     problem = catapult_opt.load_problem("paper_max_mass")
-    _, heavier = simulate(problem.with_values({"uav.mass": mass + 0.5}))
-    assert heavier.margins["release_speed"] < 0
     _, at_optimum = simulate(problem.with_values({"uav.mass": mass}))
-    assert at_optimum.margins["release_speed"] == pytest.approx(0.0, abs=TOL * 30)
+    assert at_optimum.feasible
+    # ... and is within 0.1 % of the heaviest that does: 0.1 % more fails the speed
+    _, heavier = simulate(problem.with_values({"uav.mass": mass * (1 + TOL)}))
+    assert heavier.margins["release_speed"] < 0
 
 
 def test_integer_optimum_matches_brute_force_enumeration(optimiser):

@@ -86,6 +86,8 @@ CASES = [
      ["optimise.objective = 'maximise uav.mass'", "uav.mass is not among"]),
     ("a section that is not a mapping", mutated("environment", [1.225]),
      ["environment", "expected a mapping"]),
+    ("a number YAML reads as text", mutated("catapult.pulley_offset", "1e-3"),
+     ["catapult.pulley_offset = '1e-3'", "YAML read 1e-3 as text", "1.0e-03"]),
     ("YAML syntax", "uav: {mass: 175\ncatapult: [\n", ["YAML syntax error", "line"]),
     ("empty file", "", ["empty"]),
     ("a list, not a mapping", "- 1\n- 2\n", ["expected a mapping"]),
