@@ -72,6 +72,23 @@ def main() -> None:
         return [solve_min_rail(problem.with_values({"uav.mass": m})) for m in masses]
     t_peer, peer = timed(peer_sweep, args.runs)
 
+    def peer_sweep_warm():
+        """The peer again, each point started from the previous feasible answer."""
+        need = problem.requirements.stall_margin * problem.launcher.stall_speed()
+        out, previous = [], None
+        for m in masses:
+            point = problem.with_values({"uav.mass": m})
+            if previous is not None:
+                point = point.with_values({
+                    "cords.count": previous["cord_count"],
+                    "catapult.brake_force": float(previous["brake_force"]),
+                    "catapult.release_position": float(previous["release_position"])})
+            out.append(solve_min_rail(point))
+            if peer_feasible(out[-1], need, problem.requirements.max_acceleration):
+                previous = out[-1]
+        return out
+    t_peer_warm, peer_warm = timed(peer_sweep_warm, args.runs)
+
     # -- catapult_opt: one worker in this process, then two processes ---------------
     _NLPS.clear()
     t0 = time.perf_counter()
@@ -114,6 +131,9 @@ def main() -> None:
           f"({feasible} feasible); medians of {args.runs} runs on this machine")
     print(f"  scipy peer (SLSQP + solve_ivp), point after point  {spread(t_peer)}"
           f"   {m_peer / n * 1e3:7.1f} ms/point")
+    m_peer_warm = statistics.median(t_peer_warm)
+    print(f"  scipy peer, each point from the previous answer     {spread(t_peer_warm)}"
+          f"   {m_peer_warm / n * 1e3:7.1f} ms/point")
     print(f"  catapult_opt, 1 worker                              {spread(t_one)}"
           f"   {m_one / n * 1e3:7.1f} ms/point")
     print(f"  catapult_opt, 2 workers (incl. process start-up)    {spread(t_two)}"
@@ -123,6 +143,7 @@ def main() -> None:
     print(f"  speed-up over the peer: 1 worker {m_peer / m_one:.2f}x, 2 workers "
           f"{m_peer / m_two:.2f}x (target: 20x with 1 worker: "
           f"{'met' if m_peer / m_one >= 20 else 'NOT met'})")
+    print(f"  speed-up over the warm-started peer: 1 worker {m_peer_warm / m_one:.2f}x")
     print(f"  scaling 1 -> 2 workers: {m_one / m_two:.2f}x")
     print(f"  per point, catapult_opt: {statistics.mean(solves):.1f} IPOPT solves "
           f"(relaxation, frontier, counts), {statistics.mean(iters):.1f} iterations (median "
