@@ -297,8 +297,7 @@ class PointSolver:
         perf = result.verified.performance if result.verified is not None else None
         figures = _figures(perf, problem) if perf is not None else {}
         return {"status": status, "verified": bool(result.feasible),
-                "objective": result.objective, **figures,
-                "rail_length": result.rail_length, **_design_columns(result.design),
+                "objective": result.objective, **figures, **_design_columns(result.design),
                 "message": "; ".join(result.diagnosis), **counts}
 
 
