@@ -49,7 +49,7 @@ def test_random_valid_problems_balance_their_energy(doc):
     event("released" if trajectory.event("release") else "not released")
     if perf.failure is None or trajectory.event("release") is not None:
         e = perf.energy
-        assert abs(e.residual) <= 1e-3 * e.supplied   # the bound: 0.1 %
+        assert abs(e.residual) <= 1e-3 * e.supplied   # the stated bound: 0.1 %
         assert perf.release_speed > 0
         # the verification stops at point (3): no later swing may reach further (without
         # friction or brake a swing may come back to it, up to the integration error)
