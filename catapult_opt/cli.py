@@ -89,15 +89,21 @@ def cmd_optimise(args) -> int:
     from .optimiser import optimise
     from .performance import simulator_for
     from .plots import count_figure, launch_figures
-    from .report import OBJECTIVE_UNITS, optimisation_report
+    from .report import OBJECTIVE_UNITS, optimisation_report, problem_yaml, write_atomic
 
-    path, problem = _problem(args, args.json)
+    path, problem = _problem(args, args.json, args.design)
     if problem.optimisation is None:
         raise ProblemError(str(path), ["optimise: missing section; add optimise.objective "
                                        "and optimise.variables (see the README)"])
     result = optimise(problem)
     print(optimisation_report(result))
     _write_json(args.json, result.to_dict())
+    if args.design and result.feasible:
+        write_atomic(args.design, problem_yaml(
+            result.design_problem(),
+            f"{problem.name}: the verified optimum of '{problem.optimisation.objective}'\n"
+            f"from {path.name}; re-check it with: catapult-opt simulate {args.design}"))
+        print(f"wrote {args.design}")
     if args.plots and result.solution is not None:
         o = problem.optimisation
         # the verification stops at the farthest point; the figures go on to rest
@@ -178,6 +184,8 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("problem", help="problem file, or the name of a shipped problem")
     opt.add_argument("--json", metavar="OUT", help="write the result as JSON")
     opt.add_argument("--plots", metavar="DIR", help="write figures of the verified optimum")
+    opt.add_argument("--design", metavar="OUT", help="write the optimum as a problem file, "
+                     "to re-check with simulate")
     opt.set_defaults(run=cmd_optimise)
     cmp = sub.add_parser("compare", help="the paper's model beside the full one, with what "
                          "each correction contributes")

@@ -36,6 +36,8 @@ from .verify import Verification, verify
 SLACK_WEIGHT = 1e3      # exact penalty on the scaled requirement violations
 FEASIBLE_SLACK = 1e-7   # scaled slack below which a solve meets its requirements
 MAX_REFINEMENTS = 3
+#: design dict key -> problem-file path (the inverse of `schema.DESIGN_VARIABLES`)
+DESIGN_PATHS = {name: path for path, name in DESIGN_VARIABLES.items()}
 _NLPS: dict[Structure, LaunchNLP] = {}
 
 
@@ -150,6 +152,11 @@ class OptimisationResult:
             return {}
         return {r.count: _design(r.solution.figures["parameters"]) for r in self.search.counts
                 if r.feasible}
+
+    def design_problem(self) -> Problem:
+        """The problem with the design found put in, ready to simulate or share."""
+        return self.problem.with_values({DESIGN_PATHS[name]: value
+                                         for name, value in self.design.items()})
 
     def to_dict(self) -> dict:
         o = self.problem.optimisation
@@ -466,7 +473,7 @@ def _design(p: np.ndarray) -> dict:
     v = dict(zip(PARAMETERS, map(float, p)))
     return {"cord_count": int(round(v["cord_count"])), "brake_force": v["brake_force"],
             "release_position": v["release_position"], "uav_mass": v["uav_mass"],
-            "stretch": v["stretch"], "elevation": math.degrees(v["elevation"])}
+            "stretch": v["stretch"], "elevation": round(math.degrees(v["elevation"]), 10)}
 
 
 _DEFAULT = Optimiser()

@@ -232,3 +232,29 @@ def sweep_report(result) -> str:
               f"worker(s); per point {sum(r['time'] for r in result.rows) / n:.3f} s, "
               f"{iterations / n:.1f} IPOPT iterations"]
     return "\n".join(lines)
+
+
+def problem_yaml(problem: Problem, header: str) -> str:
+    """A problem as a YAML problem file, keys left at their defaults omitted."""
+    import yaml
+
+    from .schema import walk
+
+    defaults = {path: spec.default for path, spec in walk()}
+
+    def present(node, prefix=""):
+        out = {}
+        for key, value in node.items():
+            path = f"{prefix}{key}"
+            if value is None or (path in defaults and value == defaults[path]):
+                continue
+            if isinstance(value, dict) and path not in defaults:  # a section
+                inner = present(value, path + ".")
+                if inner:
+                    out[key] = inner
+            else:
+                out[key] = value
+        return out
+
+    comment = "".join(f"# {line}\n" for line in header.splitlines())
+    return comment + yaml.safe_dump(present(problem.document), sort_keys=False)

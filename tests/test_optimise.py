@@ -148,3 +148,17 @@ def test_cli_optimise_json(tmp_path):
     assert data["verified"]["margins"]["release_speed"] >= -TOL * 30
     assert data["solver"]["iterations"] > 0 and data["solver"]["time"] > 0
     assert data["objective"]["value"] == pytest.approx(data["design"]["uav_mass"])
+
+
+def test_design_file_re_simulates_to_the_verified_figures(tmp_path, capsys):
+    design = tmp_path / "optimum.yaml"
+    assert main(["optimise", "paper_min_rail", "--design", str(design)]) == 0
+    capsys.readouterr()
+    out = tmp_path / "check.json"
+    assert main(["simulate", str(design), "--json", str(out)]) == 0   # meets every requirement
+    data = json.loads(out.read_text())
+    reference = Optimiser().optimise(catapult_opt.load_problem("paper_min_rail"))
+    assert data["rail_length"] == pytest.approx(
+        reference.verified.performance.rail_length, rel=1e-9)
+    assert data["release"]["position"] == pytest.approx(reference.design["release_position"],
+                                                        abs=1e-12)
