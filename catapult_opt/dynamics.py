@@ -325,6 +325,9 @@ def kinetic_energy(x, v, p: Params, mode: Mode, fidelity: str) -> tuple:
     return own * v**2 / 2, (m - own) * v**2 / 2
 
 
+_BLOCK = 128  # states per call of `Dynamics.rhs_at`
+
+
 class Dynamics:
     """CasADi functions of one fidelity, built once per mode and cached.
 
@@ -359,6 +362,25 @@ class Dynamics:
     def power(self, mode: Mode) -> ca.Function:
         """``[x, v], p -> F_i v`` for every force of `FORCES`, in W."""
         return self._build(mode)[1]
+
+    def rhs_at(self, mode: Mode, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """``[v, a]`` (2 x N) at the N states ``y`` (2 x N), all in one mode.
+
+        Evaluated in blocks of a fixed width with one mapped function per
+        mode, so that no function is built per call.
+        """
+        key = ("map", mode)
+        if key not in self._cache:
+            self._cache[key] = self.rhs(mode).map(_BLOCK)
+        many, n = self._cache[key], y.shape[1]
+        out = np.empty((2, n))
+        for i in range(0, n, _BLOCK):
+            block = y[:, i:i + _BLOCK]
+            width = block.shape[1]
+            if width < _BLOCK:  # pad the last block with copies of its first state
+                block = np.hstack([block, np.repeat(block[:, :1], _BLOCK - width, axis=1)])
+            out[:, i:i + width] = np.asarray(many(block, p))[:, :width]
+        return out
 
     def static_balance(self, x: float, p: np.ndarray, aboard: bool) -> tuple[float, float]:
         """At rest at ``x``: the net driving force and the friction that can hold it, in N.

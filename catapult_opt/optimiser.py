@@ -90,14 +90,25 @@ class CountResult:
 
 @dataclass
 class Search:
-    """Every solve of one optimisation: the relaxation and each cord count."""
+    """Every solve of one optimisation: the relaxation, the frontier, each cord count.
 
-    relaxed: Solution
+    ``relaxed`` is None when the search was warm-started from a neighbour's:
+    the neighbour's frontier and counts are the better starts, and the
+    frontier alone bounds the counts.
+    """
+
+    relaxed: Solution | None
     counts: list[CountResult]
     frontier: dict = field(default_factory=dict)
     structure: Structure | None = None
     grid: Grid | None = None
     objective_scale: float = 1.0
+
+    @property
+    def converged(self) -> bool:
+        """Every solve of the search converged (its answers are local optima)."""
+        solves = [self.relaxed, *self.frontier.values(), *(r.solution for r in self.counts)]
+        return all(s.success for s in solves if s is not None)
 
 
 @dataclass
@@ -229,19 +240,22 @@ class Optimiser:
     def _search(self, problem, space, nlp, parameters, cold, warm: Search | None) -> Search:
         """Solve the allowed cord counts (or the one design) and classify each.
 
-        With a free count, two more solves first find the fewest and the most
-        cords that can meet the requirements (the count itself the objective);
-        only the counts between them are solved one by one, and those outside
-        are reported as unable to meet the requirements.  When neither can
-        meet them, only the counts either side of the closer one are solved,
-        for the diagnosis.  Should a frontier solve fail, or the two disagree,
-        or leave no integer between them, every count is solved.
+        With a free count, two solves first find the fewest and the most
+        cords that can meet the requirements (the count itself the
+        objective); only the counts between them are solved one by one, and
+        those outside are reported as unable to meet the requirements.  When
+        neither can meet them, only the counts either side of the closer one
+        are solved, for the diagnosis.  Should a frontier solve fail, or the
+        two disagree, or leave no integer between them, every count is
+        solved.  A cold search starts from the relaxation (the count
+        continuous); a warm one from the neighbour's frontier and counts.
         """
         bounds = nlp.bounds(space.lower, space.upper, space.scale)
-        relaxed = self._solve(nlp, parameters, bounds, cold, warm and warm.relaxed)
         if "cord_count" not in space.free:
+            relaxed = self._solve(nlp, parameters, bounds, cold, warm and warm.relaxed)
             n = problem.launcher.cords.count
             return Search(relaxed, [self._classify(nlp, n, relaxed)])
+        relaxed = None if warm is not None else self._solve(nlp, parameters, bounds, cold)
         lo, hi = int(space.lower["cord_count"]), int(space.upper["cord_count"])
         j = space.free.index("cord_count")
         frontier = {}
@@ -249,8 +263,8 @@ class Optimiser:
             settings = self._settings(problem, 1.0, 0.0)  # no objective: the count alone
             settings[SETTINGS.index("count_weight")] = float(sense)
             weights = np.concatenate([parameters[:-len(SETTINGS)], settings])
-            previous = warm.frontier.get(sense) if warm else None
-            frontier[sense] = self._solve(nlp, weights, bounds, cold, previous or relaxed)
+            start = warm.frontier.get(sense) if warm is not None else relaxed
+            frontier[sense] = self._solve(nlp, weights, bounds, cold, start)
         candidates = range(lo, hi + 1)
         ends = {s: nlp.block(f.w, "design")[j] * space.scale[j] for s, f in frontier.items()}
         if all(f.success for f in frontier.values()):
@@ -266,14 +280,19 @@ class Optimiser:
                 closest = ends[min(slacks, key=slacks.get)]
                 candidates = sorted({min(hi, max(lo, math.floor(closest))),
                                      min(hi, max(lo, math.ceil(closest)))})
-        centre = nlp.block(relaxed.w, "design")[j] * space.scale[j] if relaxed.success \
-            else problem.launcher.cords.count
-        previous = {r.count: r.solution for r in warm.counts if r.solution} if warm else {}
+        previous = {r.count: r.solution for r in warm.counts
+                    if r.solution is not None and r.solution.success} if warm else {}
+        if relaxed is not None and relaxed.success:
+            centre = nlp.block(relaxed.w, "design")[j] * space.scale[j]
+        else:  # the neighbour's best count, else the problem's own
+            centre = next((r.count for r in warm.counts if r.feasible), None) if warm else None
+            centre = problem.launcher.cords.count if centre is None else centre
         done: dict[int, Solution] = {}
         results = [CountResult(n, None, False) for n in range(lo, hi + 1) if n not in candidates]
         for n in sorted(candidates, key=lambda n: (abs(n - centre), n)):
-            near = min(done, key=lambda m: abs(m - n), default=None)
-            start = previous.get(n) or (done[near] if near is not None else relaxed)
+            near = min(done or previous, key=lambda m: abs(m - n), default=None)
+            start = previous.get(n) or done.get(near) or previous.get(near) or relaxed \
+                or frontier[1]
             sol = self._solve(nlp, parameters, nlp.bounds(*space.fixing("cord_count", n),
                                                           space.scale), cold, start)
             if sol.success:

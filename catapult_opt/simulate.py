@@ -222,8 +222,8 @@ class Simulator:
             crossed = [np.nonzero(self._indicator(e, grid_y, direction)[1:] <= 0)[0] for e in ev]
             fired = [(c[0], i) for i, c in enumerate(crossed) if c.size]
             k = min(c for c, _ in fired) if fired else grid_y.shape[1] - 1
-            for j in range(1, k + 1):
-                samples.add(t + j * self.step, grid_y[:, j], grid_w[:, j], segment)
+            samples.extend(t + self.step * np.arange(1, k + 1), grid_y[:, 1:k + 1],
+                           grid_w[:, 1:k + 1], segment)
             if not fired:
                 t, y, w = samples.pop()
             if t > self.max_time:
@@ -250,29 +250,29 @@ class Simulator:
                         "phase": phase} for label in labels]
             if until in labels:
                 break
-        trajectory = samples.trajectory(self.dynamics, p, events, failure, x0)
-        trajectory.peak_aboard = self._peak_aboard(trajectory, samples.segments, p)
+        trajectory, runs = samples.trajectory(self.dynamics, p, events, failure, x0)
+        trajectory.peak_aboard = self._peak_aboard(trajectory, runs, samples.run_segments, p)
         return trajectory
 
-    def _peak_aboard(self, tr: Trajectory, segments: list[Segment], p: np.ndarray) -> float:
+    def _peak_aboard(self, tr: Trajectory, runs: np.ndarray, segments: list[Segment],
+                     p: np.ndarray) -> float:
         """Largest |x''| in m/s^2 while the UAV is aboard, between samples too.
 
         Each sample that is a local maximum of |a| inside a segment is refined
         by a golden-section search over the two steps around it, integrating
         from the sample before; events and segment ends are samples already.
+        ``runs`` numbers each sample's segment (a new number at every change).
         """
         aboard = np.nonzero(tr.aboard)[0]
         if not aboard.size:
             return float("nan")
-        peak = float(np.max(np.abs(tr.a[aboard])))
         mag = np.abs(tr.a)
-        for j in aboard:
-            if j == 0 or j + 1 >= len(tr.t) or not (segments[j - 1] == segments[j]
-                                                    == segments[j + 1]):
-                continue
-            if mag[j] < mag[j - 1] or mag[j] < mag[j + 1] or mag[j] < 0.5 * peak:
-                continue
-            peak = max(peak, self._refine_peak(segments[j], tr, j, p))
+        peak = float(np.max(mag[aboard]))
+        j = aboard[(aboard > 0) & (aboard + 1 < len(tr.t))]
+        inside = (runs[j - 1] == runs[j]) & (runs[j] == runs[j + 1])
+        local = (mag[j] >= mag[j - 1]) & (mag[j] >= mag[j + 1]) & (mag[j] >= 0.5 * peak)
+        for i in j[inside & local]:
+            peak = max(peak, self._refine_peak(segments[runs[i]], tr, i, p))
         return peak
 
     def _refine_peak(self, segment: Segment, tr: Trajectory, j: int, p: np.ndarray) -> float:
@@ -324,7 +324,7 @@ def _hermite_root(g0: float, d0: float, g1: float, d1: float, span: float) -> fl
         return h00 * g0 + h10 * span * d0 + h01 * g1 + h11 * span * d1
 
     lo, hi = 0.0, span
-    for _ in range(50):  # bisection on a polynomial: cheap and certain
+    for _ in range(40):  # bisection on a polynomial: cheap and certain (span / 2^40)
         mid = (lo + hi) / 2
         if g(mid) > 0:
             lo = mid
@@ -334,26 +334,48 @@ def _hermite_root(g0: float, d0: float, g1: float, d1: float, span: float) -> fl
 
 
 class _Samples:
-    """Accumulates the samples of a simulation."""
+    """Accumulates the samples of a simulation, in blocks of one segment each."""
 
     def __init__(self):
         self.t, self.y, self.w, self.segments = [], [], [], []
 
     def add(self, t: float, y: np.ndarray, w: np.ndarray, segment: Segment) -> None:
-        self.t.append(t), self.y.append(y), self.w.append(w), self.segments.append(segment)
+        self.extend(np.array([t]), np.reshape(y, (2, 1)), np.reshape(w, (-1, 1)), segment)
+
+    def extend(self, t: np.ndarray, y: np.ndarray, w: np.ndarray, segment: Segment) -> None:
+        """Samples at times ``t`` with states ``y`` (2 x m) and work ``w`` (forces x m)."""
+        if len(t):
+            self.t.append(t), self.y.append(y), self.w.append(w), self.segments.append(segment)
 
     def pop(self) -> tuple[float, np.ndarray, np.ndarray]:
-        self.segments.pop()
-        return self.t.pop(), self.y.pop(), self.w.pop()
+        """Remove the last sample and return its time, state and work."""
+        t, y, w = self.t[-1][-1], self.y[-1][:, -1], self.w[-1][:, -1]
+        if len(self.t[-1]) == 1:
+            for blocks in (self.t, self.y, self.w, self.segments):
+                blocks.pop()
+        else:
+            self.t[-1], self.y[-1], self.w[-1] = self.t[-1][:-1], self.y[-1][:, :-1], \
+                self.w[-1][:, :-1]
+        return float(t), y.copy(), w.copy()
 
-    def trajectory(self, dynamics: Dynamics, p, events, failure, x0) -> Trajectory:
-        y = np.array(self.y).reshape(-1, 2)
-        accel = np.empty(len(self.t))
-        for mode in {s.mode for s in self.segments}:
-            rows = np.array([s.mode == mode for s in self.segments])
-            accel[rows] = np.asarray(dynamics.rhs(mode).map(int(rows.sum()))(y[rows].T, p))[1]
-        return Trajectory(np.array(self.t), y[:, 0], y[:, 1], accel,
-                          [s.phase for s in self.segments],
-                          np.array(self.w).reshape(-1, len(FORCES)),
-                          np.array([s.mode.aboard for s in self.segments], bool),
-                          events, failure, x0, float(Params(p).gravity))
+    def trajectory(self, dynamics: Dynamics, p, events, failure, x0
+                   ) -> tuple[Trajectory, np.ndarray]:
+        """The trajectory, and for each sample the number of its run of one segment."""
+        run_of_block, self.run_segments = [], []
+        for segment in self.segments:
+            if not self.run_segments or segment != self.run_segments[-1]:
+                self.run_segments.append(segment)
+            run_of_block.append(len(self.run_segments) - 1)
+        sizes = [len(t) for t in self.t]
+        runs = np.repeat(np.array(run_of_block, dtype=int), sizes)
+        y = np.hstack(self.y) if self.y else np.empty((2, 0))
+        accel = np.empty(y.shape[1])
+        for mode in {s.mode for s in self.run_segments}:
+            rows = np.isin(runs, [r for r, s in enumerate(self.run_segments) if s.mode == mode])
+            accel[rows] = dynamics.rhs_at(mode, y[:, rows], p)[1]
+        segment_of = [self.run_segments[r] for r in runs]
+        trajectory = Trajectory(np.concatenate(self.t), y[0], y[1], accel,
+                                [s.phase for s in segment_of], np.hstack(self.w).T.copy(),
+                                np.array([s.mode.aboard for s in segment_of], bool),
+                                events, failure, x0, float(Params(p).gravity))
+        return trajectory, runs

@@ -3,7 +3,8 @@
 The grid (`grid.serpentine`) is solved in boustrophedon order, each point
 warm-started from the one before it; a point whose warm-started solve does not
 give a verified optimum is solved again cold before it is called infeasible or
-failed.  Several workers are processes (spawned, so safe on every platform),
+failed, unless its warm start was itself a converged infeasible point (one
+already confirmed cold) and every solve converged to infeasible again.  Several workers are processes (spawned, so safe on every platform),
 each with its own `Optimiser` and hence its own NLPs: CasADi objects are
 neither thread-safe nor cheap to pickle, so workers receive the problem
 document and the points, and send back plain rows.  Each worker takes a
@@ -30,6 +31,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .continuation import predicted, step_ratio
 from .grid import Axis, GridError, axes_of, serpentine
 from .problem import Problem, ProblemError, from_dict, load_problem
 from .progress import Progress
@@ -240,17 +242,18 @@ class PointSolver:
         self.task = task
         self.optimiser = Optimiser()
         self.tag = digest(self.base, task)
-        self.warm = None  # the last verified optimum of this run
+        self.warm = None     # the last converged result of this run
+        self.history = []    # (values, result) of the last two converged results
 
-    def solve(self, point: int, values: dict) -> dict:
-        """The row of one grid point."""
+    def solve(self, point: int, values: dict, problem: Problem | None = None) -> dict:
+        """The row of one grid point (``problem``: the point's problem, if built already)."""
         t0 = time.perf_counter()
-        problem = self.base.with_values(values)
+        problem = problem or self.base.with_values(values)
         row = {"point": point, **values, "problem_digest": self.tag}
         if self.task == "simulate":
             row.update(self._simulate(problem))
         else:
-            row.update(self._optimise(problem))
+            row.update(self._optimise(problem, values))
         row["time"] = time.perf_counter() - t0
         return row
 
@@ -267,17 +270,26 @@ class PointSolver:
                     problem.launcher))), "solves": 0, "iterations": 0, "solve_time": 0.0,
                 "start": "-", "message": perf.failure or ""}
 
-    def _optimise(self, problem: Problem) -> dict:
+    def _warm_start(self, values: dict):
+        """The last converged result, moved on along the sweep where it goes straight on."""
+        if len(self.history) < 2:
+            return self.warm
+        (v0, before), (v1, last) = self.history
+        ratio = step_ratio(v0, v1, values)
+        return self.warm if ratio is None else predicted(last, before, ratio)
+
+    def _optimise(self, problem: Problem, values: dict) -> dict:
         attempts = []
         starts = [self.warm, None] if self.warm is not None else [None]
         for warm in starts:
             try:
-                result = self.optimiser.optimise(problem, warm=warm)
+                start = self._warm_start(values) if warm is not None else None
+                result = self.optimiser.optimise(problem, warm=start)
             except Exception as err:  # a point that breaks must not end the sweep
                 attempts.append((warm, None, f"{type(err).__name__}: {err}"))
                 continue
             attempts.append((warm, result, ""))
-            if result.feasible:
+            if result.feasible or warm is not None and _still_infeasible(warm, result):
                 break
         warm, result, message = attempts[-1]
         solves = sum(r.solver["solves"] for _, r, _ in attempts if r is not None)
@@ -290,8 +302,9 @@ class PointSolver:
         if result is None:
             return {"status": "failed", "verified": False, "objective": None,
                     "message": message, **counts}
-        if result.feasible:
+        if result.feasible or _infeasible(result):
             self.warm = result
+            self.history = [*self.history[-1:], (values, result)]
         status = ("optimal" if result.feasible else "unverified" if result.feasible_counts
                   else "infeasible")
         perf = result.verified.performance if result.verified is not None else None
@@ -299,6 +312,22 @@ class PointSolver:
         return {"status": status, "verified": bool(result.feasible),
                 "objective": result.objective, **figures, **_design_columns(result.design),
                 "message": "; ".join(result.diagnosis), **counts}
+
+
+def _infeasible(result) -> bool:
+    """Every solve converged and no cord count can meet the requirements."""
+    return (not result.feasible and not result.feasible_counts and result.search is not None
+            and result.search.converged)
+
+
+def _still_infeasible(warm, result) -> bool:
+    """A converged infeasible answer warm-started from one (which was checked cold).
+
+    A warm start from a feasible neighbour that finds no feasible design may
+    sit in the wrong basin, so that point is solved cold again; past it, the
+    infeasible points warm-start each other without the cold repeat.
+    """
+    return _infeasible(warm) and _infeasible(result)
 
 
 def _figures(perf, problem: Problem) -> dict:
@@ -401,7 +430,7 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
             raise SweepError(f"sweep.plot.{key} = {plot[key]!r}: not a column of this sweep "
                              f"(columns: {', '.join(columns_of(axes))})")
     points = serpentine(axes)
-    _validate_points(problem, points)
+    problems = _validate_points(problem, points)
     tag = digest(problem, task)
     done: dict[int, dict] = {}
     if resume:
@@ -442,7 +471,7 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
         if workers == 1 or len(pending) <= 1:
             solver = PointSolver(problem.document, problem.source, task)
             for point, values in pending:
-                record(solver.solve(point, values))
+                record(solver.solve(point, values, problems[point]))
         else:
             _parallel(problem, task, chunks(pending, workers), record)
     finally:
@@ -454,17 +483,19 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
     return result
 
 
-def _validate_points(problem: Problem, points: list[dict]) -> None:
-    """Every point must be a valid problem; all faults reported at once, before any solve."""
+def _validate_points(problem: Problem, points: list[dict]) -> list[Problem]:
+    """The problem of every point; all faults reported at once, before any solve."""
     errors: list[str] = []
+    problems = []
     for values in points:
         try:
-            problem.with_values(values)
+            problems.append(problem.with_values(values))
         except ProblemError as err:
             at = ", ".join(f"{k} = {v!r}" for k, v in values.items())
             errors += [f"at the sweep point {at}: {e}" for e in err.errors]
     if errors:
         raise ProblemError(problem.source, sorted(set(errors), key=errors.index)[:20])
+    return problems
 
 
 def _finished(rows: list[dict], axes: list[Axis], points: list[dict], tag: str,

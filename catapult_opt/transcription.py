@@ -254,10 +254,13 @@ class LaunchNLP:
                     # report designs exactly within their bounds
                     "ipopt.honor_original_bounds": "yes"}
             if warm:
+                # a neighbour's solution is nearly optimal already: start the
+                # barrier parameter near its final value and decrease it
+                # monotonically (the adaptive rule would first raise it again)
                 opts.update({"ipopt.warm_start_init_point": "yes",
                              "ipopt.warm_start_bound_push": 1e-9,
                              "ipopt.warm_start_mult_bound_push": 1e-9,
-                             "ipopt.mu_init": 1e-6})
+                             "ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-9})
             self._solvers[warm] = ca.nlpsol("launch", "ipopt", self.nlp, opts)
         return self._solvers[warm]
 

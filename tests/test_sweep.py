@@ -116,9 +116,9 @@ def test_interrupted_sweep_keeps_finished_points_and_resume_skips_them(
     solved = []
     original = PointSolver.solve
 
-    def spy(self, point, values):
+    def spy(self, point, values, problem=None):
         solved.append(values["uav.stall_speed"])
-        return original(self, point, values)
+        return original(self, point, values, problem)
 
     monkeypatch.setattr(PointSolver, "solve", spy)
     code = main(["sweep", "paper_max_mass", "--vary", "uav.stall_speed=25,25.5,26,26.5",

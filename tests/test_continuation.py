@@ -1,0 +1,72 @@
+"""Warm starts along a sweep: the secant predictor and the infeasible chain.
+
+The reference for every answer is a single cold `optimise` call of the same
+point: a warm start may change how IPOPT gets there, never where it ends.
+"""
+
+import pytest
+
+import catapult_opt
+from catapult_opt.continuation import predicted, step_ratio
+from catapult_opt.optimiser import Optimiser
+from catapult_opt.sweep import sweep
+
+# warm and cold solves converge to the same KKT point within IPOPT's tolerance
+# (1e-8, scaled): 1e-6 relative on the objective, as in test_sweep
+REL = 1e-6
+
+
+@pytest.fixture(scope="module")
+def min_rail():
+    return catapult_opt.load_problem("paper_min_rail")
+
+
+def test_step_ratio_only_straight_on_along_one_key():
+    a, b = {"m": 120.0, "n": 8}, {"m": 122.0, "n": 8}
+    assert step_ratio(a, b, {"m": 124.0, "n": 8}) == pytest.approx(1.0)
+    assert step_ratio(a, b, {"m": 126.0, "n": 8}) == pytest.approx(2.0)
+    assert step_ratio(a, b, {"m": 120.0, "n": 8}) is None     # turned back
+    assert step_ratio(a, b, {"m": 128.0, "n": 8}) is None     # too far ahead
+    assert step_ratio(a, b, {"m": 124.0, "n": 12}) is None    # another key moved too
+    assert step_ratio(b, {"m": 122.0, "n": 12}, {"m": 122.0, "n": 16}) == pytest.approx(1.0)
+
+
+def test_predicted_start_converges_to_the_cold_optimum_in_fewer_iterations(min_rail):
+    masses = (160.0, 162.0, 164.0)  # 19 cords at all three, the same active limits
+    opt = Optimiser()
+    before = opt.optimise(min_rail.with_values({"uav.mass": masses[0]}))
+    last = opt.optimise(min_rail.with_values({"uav.mass": masses[1]}), warm=before)
+    point = min_rail.with_values({"uav.mass": masses[2]})
+    plain = opt.optimise(point, warm=last)
+    secant = opt.optimise(point, warm=predicted(last, before, 1.0))
+    cold = Optimiser().optimise(point)
+    for result in (plain, secant):
+        assert result.feasible and result.design["cord_count"] == cold.design["cord_count"]
+        assert result.objective == pytest.approx(cold.objective, rel=REL)
+        assert result.design["release_position"] == pytest.approx(
+            cold.design["release_position"], rel=REL)
+    assert secant.solver["iterations"] < plain.solver["iterations"], (
+        secant.solver["iterations"], plain.solver["iterations"])
+
+
+def test_infeasible_points_are_confirmed_cold_once_then_chain_warm(min_rail):
+    """Past 180 kg no count meets 10 g and 1.15 v_stall within the bounds (paper_min_rail).
+
+    The first infeasible point after a feasible one is solved again cold; the
+    next ones start from it.  Each agrees with a single cold optimise call.
+    """
+    masses = [176.0, 178.0, 180.0, 182.0, 184.0]
+    table = sweep(min_rail, {"uav.mass": masses})
+    starts = [row["start"] for row in table.rows]
+    statuses = [row["status"] for row in table.rows]
+    assert statuses == ["optimal", "optimal", "infeasible", "infeasible", "infeasible"]
+    assert starts == ["cold", "warm", "cold after warm", "warm", "warm"]
+    for row in table.rows:
+        single = Optimiser().optimise(min_rail.with_values({"uav.mass": row["uav.mass"]}))
+        assert row["verified"] is single.feasible
+        if single.feasible:
+            assert row["objective"] == pytest.approx(single.objective, rel=REL)
+        else:  # the same least-violation design, re-simulated
+            assert row["release_speed"] == pytest.approx(
+                single.verified.performance.release_speed, rel=1e-6)
+            assert row["message"] == "; ".join(single.diagnosis)
