@@ -1,14 +1,16 @@
 """Parameter sweeps and design studies: many optimise or simulate calls over a grid.
 
 The grid (`grid.serpentine`) is solved in boustrophedon order, each point
-warm-started from the one before it; a point whose warm-started solve does not
-give a verified optimum is solved again cold before it is called infeasible or
-failed, unless its warm start was itself a converged infeasible point (one
-already confirmed cold) and every solve converged to infeasible again.  Several workers are processes (spawned, so safe on every platform),
-each with its own `Optimiser` and hence its own NLPs: CasADi objects are
-neither thread-safe nor cheap to pickle, so workers receive the problem
-document and the points, and send back plain rows.  Each worker takes a
-contiguous run of the ordered grid, so its warm starts still chain.
+warm-started from the one before it (moved on along the sweep by
+`continuation.predicted` where the sweep goes straight on).  A point whose
+warm-started solve does not give a verified optimum is solved again cold
+before it is called infeasible or failed, unless its warm start was itself a
+converged infeasible point (one already confirmed cold) and every solve
+converged to infeasible again.  Several workers are processes (spawned, so
+safe on every platform), each with its own `Optimiser` and hence its own
+NLPs: CasADi objects are neither thread-safe nor cheap to pickle, so workers
+receive the problem document and the points, and send back plain rows.  Each
+worker takes a contiguous run of the ordered grid, so its warm starts still chain.
 
 Finished rows are written to the CSV (atomically, rewritten as each point
 finishes; for a CSV so large that rewriting it would cost more than a tenth of
