@@ -124,7 +124,8 @@ class Simulator:
             return -direction * (y[0] - target)
         return direction * y[1]
 
-    def _locate(self, segment, event, y0, y1, p, span) -> tuple[float, np.ndarray, np.ndarray]:
+    def _locate(self, segment, event, y0, y1, p: _Parameters, span
+                ) -> tuple[float, np.ndarray, np.ndarray]:
         """Time after ``y0`` (``y1`` is ``span`` s later) at which ``event`` happens.
 
         The cubic Hermite interpolant of the event indicator between the two
@@ -137,14 +138,15 @@ class Simulator:
         direction = segment.mode.direction
 
         def slope(y):
-            ydot = np.asarray(rhs(y, p)).ravel()
-            return -direction * ydot[0] if event[0] == "x" else direction * ydot[1]
+            if event[0] == "x":  # x' = v is the state itself: no evaluation needed
+                return -direction * y[1]
+            return direction * float(rhs(y, p.dm)[1])
 
         lo, hi = 0.0, span
         h = _hermite_root(self._indicator(event, y0, direction), slope(y0),
                           self._indicator(event, y1, direction), slope(y1), span)
         for _ in range(60):
-            out = one(x0=y0, p=np.append(p, h))
+            out = one(x0=y0, p=p.over(h))
             y = np.asarray(out["xf"]).ravel()
             g = self._indicator(event, y, direction)
             if abs(g) < 1e-12 * (1 + abs(y[0])):
@@ -160,7 +162,7 @@ class Simulator:
                 break
         return h, y, np.asarray(out["qf"]).ravel()
 
-    def _scan(self, segment, y, w, p) -> tuple[np.ndarray, np.ndarray]:
+    def _scan(self, segment, y, w, p: _Parameters) -> tuple[np.ndarray, np.ndarray]:
         """States and work on the output grid ahead of ``y``, starting with ``y`` itself.
 
         Past an event a mode's expression no longer describes the machine and
@@ -169,13 +171,13 @@ class Simulator:
         """
         scan, one = self._integrator(segment)
         try:
-            out = scan(x0=y, p=np.append(p, self.step * self.samples_per_chunk))
+            out = scan(x0=y, p=p.over(self.step * self.samples_per_chunk))
             ys, qs = np.asarray(out["xf"]), np.asarray(out["qf"])
         except RuntimeError:
             ys, qs = [y], [np.zeros(len(FORCES))]
             for _ in range(self.samples_per_chunk):
                 try:
-                    out = one(x0=ys[-1], p=np.append(p, self.step))
+                    out = one(x0=ys[-1], p=p.over(self.step))
                 except RuntimeError:
                     break
                 ys.append(np.asarray(out["xf"]).ravel())
@@ -200,6 +202,7 @@ class Simulator:
         p = np.asarray(p, dtype=float)
         x0 = float(start_position(Params(p), self.dynamics.fidelity))
         release_position = float(Params(p).release_position)
+        args = _Parameters(p)
         samples = _Samples()
         events: list[dict] = []
         t, y, w = 0.0, np.array([x0, 0.0]), np.zeros(len(FORCES))
@@ -213,7 +216,7 @@ class Simulator:
         while segment is not None:
             samples.add(t, y, w, segment)
             ev = segment.events(release_position)
-            grid_y, grid_w = self._scan(segment, y, w, p)
+            grid_y, grid_w = self._scan(segment, y, w, args)
             if grid_y.shape[1] == 1:
                 failure = (f"the integration fails at t = {t:.4f} s, x = {y[0]:.4f} m "
                            f"(CVODES cannot take a step in the {segment.phase})")
@@ -235,7 +238,7 @@ class Simulator:
             if not fired:
                 continue
             # locate each event that fired in this step; the earliest wins
-            located = [(self._locate(segment, ev[i], grid_y[:, k], grid_y[:, k + 1], p,
+            located = [(self._locate(segment, ev[i], grid_y[:, k], grid_y[:, k + 1], args,
                                      self.step), i)
                        for c, i in fired if c == k]
             (h, y, dw), i = min(located, key=lambda item: item[0][0])
@@ -250,12 +253,12 @@ class Simulator:
                         "phase": phase} for label in labels]
             if until in labels:
                 break
-        trajectory, runs = samples.trajectory(self.dynamics, p, events, failure, x0)
-        trajectory.peak_aboard = self._peak_aboard(trajectory, runs, samples.run_segments, p)
+        trajectory, runs = samples.trajectory(self.dynamics, args, events, failure, x0)
+        trajectory.peak_aboard = self._peak_aboard(trajectory, runs, samples.run_segments, args)
         return trajectory
 
     def _peak_aboard(self, tr: Trajectory, runs: np.ndarray, segments: list[Segment],
-                     p: np.ndarray) -> float:
+                     p: _Parameters) -> float:
         """Largest |x''| in m/s^2 while the UAV is aboard, between samples too.
 
         Each sample that is a local maximum of |a| inside a segment is refined
@@ -275,14 +278,14 @@ class Simulator:
             peak = max(peak, self._refine_peak(segments[runs[i]], tr, i, p))
         return peak
 
-    def _refine_peak(self, segment: Segment, tr: Trajectory, j: int, p: np.ndarray) -> float:
+    def _refine_peak(self, segment: Segment, tr: Trajectory, j: int, p: _Parameters) -> float:
         one = self._integrator(segment)[1]
         rhs = self.dynamics.rhs(segment.mode)
         y0, t0 = np.array([tr.x[j - 1], tr.v[j - 1]]), tr.t[j - 1]
 
         def magnitude(t: float) -> float:
-            y = np.asarray(one(x0=y0, p=np.append(p, t - t0))["xf"]).ravel()
-            return abs(float(rhs(y, p)[1]))
+            y = np.asarray(one(x0=y0, p=p.over(t - t0))["xf"]).ravel()
+            return abs(float(rhs(y, p.dm)[1]))
 
         lo, hi = t0, tr.t[j + 1]
         ratio = (np.sqrt(5) - 1) / 2
@@ -317,20 +320,42 @@ class Simulator:
 
 def _hermite_root(g0: float, d0: float, g1: float, d1: float, span: float) -> float:
     """Root in (0, span) of the cubic Hermite interpolant of g (g0 > 0 >= g1)."""
-    def g(t):
-        s = t / span
-        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-        h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-        return h00 * g0 + h10 * span * d0 + h01 * g1 + h11 * span * d1
-
-    lo, hi = 0.0, span
-    for _ in range(40):  # bisection on a polynomial: cheap and certain (span / 2^40)
-        mid = (lo + hi) / 2
-        if g(mid) > 0:
-            lo = mid
+    # the cubic in s = t / span, as c0 + c1 s + c2 s^2 + c3 s^3
+    m0, m1 = span * d0, span * d1
+    c = (g0, m0, -3 * g0 - 2 * m0 + 3 * g1 - m1, 2 * g0 + m0 - 2 * g1 + m1)
+    lo, hi, s = 0.0, 1.0, g0 / (g0 - g1) if g0 != g1 else 0.5
+    for _ in range(60):  # Newton, safeguarded by bisection: cheap and certain
+        g = c[0] + s * (c[1] + s * (c[2] + s * c[3]))
+        if g > 0:
+            lo = s
         else:
-            hi = mid
-    return (lo + hi) / 2
+            hi = s
+        slope = c[1] + s * (2 * c[2] + 3 * s * c[3])
+        step = s - g / slope if slope != 0 else np.nan
+        s = step if lo < step < hi else (lo + hi) / 2
+        if hi - lo < 1e-13 or abs(g) < 1e-15 * (abs(g0) + abs(g1)):
+            break
+    return s * span
+
+
+class _Parameters:
+    """The parameter vector of one run, converted for CasADi once.
+
+    Each call with a numpy array converts it anew, which costs more than
+    the evaluation of the right-hand side; the integrators' vector (the
+    parameters and a duration) is kept and only its last entry changed.
+    """
+
+    def __init__(self, p: np.ndarray):
+        self.values = p
+        self.dm = ca.DM(p)
+        self._timed = ca.DM(np.append(p, 0.0))
+        self._last = len(p)
+
+    def over(self, duration: float) -> ca.DM:
+        """The integrators' parameter vector for a segment of ``duration`` s."""
+        self._timed.nz[self._last] = float(duration)
+        return self._timed
 
 
 class _Samples:
@@ -366,16 +391,16 @@ class _Samples:
             if not self.run_segments or segment != self.run_segments[-1]:
                 self.run_segments.append(segment)
             run_of_block.append(len(self.run_segments) - 1)
-        sizes = [len(t) for t in self.t]
-        runs = np.repeat(np.array(run_of_block, dtype=int), sizes)
-        y = np.hstack(self.y) if self.y else np.empty((2, 0))
+        runs = np.repeat(np.array(run_of_block, dtype=int), [len(t) for t in self.t])
+        y = np.hstack(self.y)
         accel = np.empty(y.shape[1])
-        for mode in {s.mode for s in self.run_segments}:
-            rows = np.isin(runs, [r for r, s in enumerate(self.run_segments) if s.mode == mode])
-            accel[rows] = dynamics.rhs_at(mode, y[:, rows], p)[1]
-        segment_of = [self.run_segments[r] for r in runs]
-        trajectory = Trajectory(np.concatenate(self.t), y[0], y[1], accel,
-                                [s.phase for s in segment_of], np.hstack(self.w).T.copy(),
-                                np.array([s.mode.aboard for s in segment_of], bool),
-                                events, failure, x0, float(Params(p).gravity))
+        mode_of_run = [s.mode for s in self.run_segments]
+        for mode in set(mode_of_run):
+            rows = np.array([m == mode for m in mode_of_run])[runs]
+            accel[rows] = dynamics.rhs_at(mode, y[:, rows], p.dm)[1]
+        phases = np.array([s.phase for s in self.run_segments], dtype=object)[runs]
+        aboard = np.array([m.aboard for m in mode_of_run], bool)[runs]
+        trajectory = Trajectory(np.concatenate(self.t), y[0], y[1], accel, list(phases),
+                                np.hstack(self.w).T.copy(), aboard, events, failure, x0,
+                                float(Params(p.values).gravity))
         return trajectory, runs

@@ -15,7 +15,7 @@ is passed at solve time.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -90,7 +90,12 @@ class Structure:
 
 @dataclass
 class Solution:
-    """One IPOPT solve: the raw vectors and what they mean."""
+    """One IPOPT solve: the raw vectors and what they mean.
+
+    ``figures`` (rail length, release speed, ... see `LaunchNLP.figures`) are
+    evaluated when first asked for: most solves of a search only classify a
+    count or start the next one.
+    """
 
     w: np.ndarray
     lam_x: np.ndarray
@@ -100,7 +105,15 @@ class Solution:
     status: str
     iterations: int
     time: float
-    figures: dict
+    parameters: np.ndarray = field(repr=False)
+    nlp: LaunchNLP = field(repr=False, compare=False)
+    _figures: dict | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def figures(self) -> dict:
+        if self._figures is None:
+            self._figures = self.nlp.figures(self.w, self.parameters)
+        return self._figures
 
 
 class LaunchNLP:
@@ -241,7 +254,8 @@ class LaunchNLP:
         # common subexpressions: RK4 stages share the forces; halves the build time
         self.nlp = {"x": w, "p": ca.vertcat(p_model, scale, settings), "f": f,
                     "g": ca.cse(ca.vertcat(*g))}
-        self.lbg, self.ubg = np.array(lbg), np.array(ubg)
+        # kept as DM: a numpy argument is converted anew at every solve
+        self.lbg, self.ubg = ca.DM(lbg), ca.DM(ubg)
         highest = ca.mmax(ca.fabs(a_nodes))
         figures = ca.vertcat(rail, v_release, highest, efficiency, v_stall, x0, p_vec)
         self._figures = ca.Function("figures", [w, self.nlp["p"]], [figures])
@@ -265,8 +279,7 @@ class LaunchNLP:
         return self._solvers[warm]
 
     # -- solving ---------------------------------------------------------------
-    def bounds(self, lower: dict, upper: dict, scale: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray]:
+    def bounds(self, lower: dict, upper: dict, scale: np.ndarray) -> tuple[ca.DM, ca.DM]:
         """Variable bounds: design bounds by name (model units), one-way motion."""
         lbx, ubx = np.full(self._size, -np.inf), np.full(self._size, np.inf)
         d = self._blocks["design"]
@@ -284,7 +297,7 @@ class LaunchNLP:
                 ubx[np.arange(blk.start, blk.stop, ns)] = 0.0   # x <= 0 in the run
         lbx[self._blocks["slack"]] = 0.0
         lbx[self._blocks["peak"]] = 0.0
-        return lbx, ubx
+        return ca.DM(lbx), ca.DM(ubx)
 
     def solve(self, parameters: np.ndarray, bounds, w0: np.ndarray,
               lam: tuple[np.ndarray, np.ndarray] | None = None) -> Solution:
@@ -301,7 +314,7 @@ class LaunchNLP:
         w = np.asarray(out["x"]).ravel()
         return Solution(w, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(),
                         float(out["f"]), bool(stats["success"]), stats["return_status"],
-                        int(stats["iter_count"]), elapsed, self.figures(w, parameters))
+                        int(stats["iter_count"]), elapsed, parameters, self)
 
     def figures(self, w: np.ndarray, parameters: np.ndarray) -> dict:
         """Rail length, release speed, peak (g), efficiency, v_stall, x0 and parameters."""
