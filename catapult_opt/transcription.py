@@ -116,6 +116,16 @@ class Solution:
         return self._figures
 
 
+@dataclass(frozen=True)
+class Bounds:
+    """Bounds on the decision vector, as numpy arrays and as CasADi DM (for IPOPT)."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+    lower_dm: ca.DM
+    upper_dm: ca.DM
+
+
 class LaunchNLP:
     """The multiple-shooting NLP of one `Structure`, with IPOPT solvers."""
 
@@ -265,8 +275,9 @@ class LaunchNLP:
             opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                     "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6,
                     "ipopt.max_iter": 500, "ipopt.mu_strategy": "adaptive",
-                    # report designs exactly within their bounds
-                    "ipopt.honor_original_bounds": "yes"}
+                    # IPOPT relaxes the bounds by 1e-8; `solve` puts the answer back
+                    # inside them (cheaper than IPOPT's own final evaluation for it)
+                    "ipopt.honor_original_bounds": "no"}
             if warm:
                 # a neighbour's solution is nearly optimal already: start the
                 # barrier parameter near its final value and decrease it
@@ -279,7 +290,7 @@ class LaunchNLP:
         return self._solvers[warm]
 
     # -- solving ---------------------------------------------------------------
-    def bounds(self, lower: dict, upper: dict, scale: np.ndarray) -> tuple[ca.DM, ca.DM]:
+    def bounds(self, lower: dict, upper: dict, scale: np.ndarray) -> Bounds:
         """Variable bounds: design bounds by name (model units), one-way motion."""
         lbx, ubx = np.full(self._size, -np.inf), np.full(self._size, np.inf)
         d = self._blocks["design"]
@@ -297,13 +308,13 @@ class LaunchNLP:
                 ubx[np.arange(blk.start, blk.stop, ns)] = 0.0   # x <= 0 in the run
         lbx[self._blocks["slack"]] = 0.0
         lbx[self._blocks["peak"]] = 0.0
-        return ca.DM(lbx), ca.DM(ubx)
+        return Bounds(lbx, ubx, ca.DM(lbx), ca.DM(ubx))
 
     def solve(self, parameters: np.ndarray, bounds, w0: np.ndarray,
               lam: tuple[np.ndarray, np.ndarray] | None = None) -> Solution:
         """Solve from ``w0``; with multipliers ``lam`` it is a warm start."""
         solver = self._solver(warm=lam is not None)
-        args = {"x0": w0, "p": parameters, "lbx": bounds[0], "ubx": bounds[1],
+        args = {"x0": w0, "p": parameters, "lbx": bounds.lower_dm, "ubx": bounds.upper_dm,
                 "lbg": self.lbg, "ubg": self.ubg}
         if lam is not None:
             args.update(lam_x0=lam[0], lam_g0=lam[1])
@@ -311,7 +322,7 @@ class LaunchNLP:
         out = solver(**args)
         elapsed = time.perf_counter() - t0
         stats = solver.stats()
-        w = np.asarray(out["x"]).ravel()
+        w = np.clip(np.asarray(out["x"]).ravel(), bounds.lower, bounds.upper)
         return Solution(w, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(),
                         float(out["f"]), bool(stats["success"]), stats["return_status"],
                         int(stats["iter_count"]), elapsed, parameters, self)

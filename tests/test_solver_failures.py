@@ -38,7 +38,7 @@ def test_a_count_whose_solve_fails_is_reported_with_its_status(monkeypatch):
 
     def failing_for_18(self, parameters, bounds, w0, lam=None):
         sol = real(self, parameters, bounds, w0, lam)
-        lo, hi = bounds
+        lo, hi = bounds.lower, bounds.upper
         j = self.structure.free.index("cord_count")
         k = self._blocks["design"].start + j
         count = lo[k] * parameters[len(PARAMETERS) + j]   # design scale after the model's
