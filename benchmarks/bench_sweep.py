@@ -6,12 +6,15 @@ uav.mass runs from 120 to 190 kg.  catapult_opt solves each point the way
 ``optimise`` does (the relaxation, the two frontier solves that bound the
 feasible cord counts, every count between them, the optimum verified by
 re-simulation),
-warm-started along the sweep; with 2 workers each process takes half the grid
-and builds its own NLP, and the time includes starting the processes.  The
-peer (benchmarks/peer.py: SLSQP over solve_ivp, count relaxed, rounded up and
-re-solved) solves the points one after another, as a careful user would
-loop over it.  Every figure is the median of --runs repetitions; the machine's
-other load shows as the spread (min-max) printed beside it.
+warm-started along the sweep (the secant predictor of `catapult_opt.continuation`);
+with 2 workers each process takes half the grid and builds its own NLP, and
+the time includes starting the processes.  The peer (benchmarks/peer.py:
+SLSQP over solve_ivp, count relaxed, rounded up and re-solved) solves the
+points one after another, as a careful user would loop over it.  The
+contenders take turns, one sweep each per round, for --runs rounds, so that
+a slow spell of the shared machine falls on all of them; every figure is the
+median over the rounds, with the spread (min-max) beside it, and the
+speed-up is also given round by round.
 
 The answers must agree: at every point both find a design meeting the
 requirements, or neither does; where both do, the same cord count and rail
@@ -70,7 +73,6 @@ def main() -> None:
     # -- the peer, point after point ----------------------------------------------
     def peer_sweep():
         return [solve_min_rail(problem.with_values({"uav.mass": m})) for m in masses]
-    t_peer, peer = timed(peer_sweep, args.runs)
 
     def peer_sweep_warm():
         """The peer again, each point started from the previous feasible answer."""
@@ -87,15 +89,26 @@ def main() -> None:
             if peer_feasible(out[-1], need, problem.requirements.max_acceleration):
                 previous = out[-1]
         return out
-    t_peer_warm, peer_warm = timed(peer_sweep_warm, args.runs)
 
     # -- catapult_opt: one worker in this process, then two processes ---------------
     _NLPS.clear()
     t0 = time.perf_counter()
     first = catapult_opt.sweep(problem, vary, workers=1)  # builds the NLP: timed apart
     t_first = time.perf_counter() - t0
-    t_one, one = timed(lambda: catapult_opt.sweep(problem, vary, workers=1), args.runs)
-    t_two, two = timed(lambda: catapult_opt.sweep(problem, vary, workers=2), args.runs)
+    # the runs interleave, so that a slow spell of the (shared) machine falls on
+    # every contender alike; the ratio is also taken run by run
+    contenders = {"peer": peer_sweep, "peer_warm": peer_sweep_warm,
+                  "one": lambda: catapult_opt.sweep(problem, vary, workers=1),
+                  "two": lambda: catapult_opt.sweep(problem, vary, workers=2)}
+    times = {name: [] for name in contenders}
+    answers = {}
+    for _ in range(args.runs):
+        for name, fn in contenders.items():
+            t, answers[name] = timed(fn, 1)
+            times[name] += t
+    t_peer, t_peer_warm, t_one, t_two = (times[k] for k in contenders)
+    peer, one, two = answers["peer"], answers["one"], answers["two"]
+    ratios = [a / b for a, b in zip(t_peer, t_one)]
     cold_iterations = sum(catapult_opt.Optimiser().optimise(
         problem.with_values({"uav.mass": m})).solver["iterations"] for m in masses[:6])
 
@@ -140,9 +153,10 @@ def main() -> None:
           f"   {m_two / n * 1e3:7.1f} ms/point")
     print(f"  catapult_opt, 1 worker, first sweep incl. NLP build {t_first:8.3f} s")
     print()
-    print(f"  speed-up over the peer: 1 worker {m_peer / m_one:.2f}x, 2 workers "
-          f"{m_peer / m_two:.2f}x (target: 20x with 1 worker: "
-          f"{'met' if m_peer / m_one >= 20 else 'NOT met'})")
+    print(f"  speed-up over the peer: 1 worker {m_peer / m_one:.2f}x (run by run: median "
+          f"{statistics.median(ratios):.2f}x, min {min(ratios):.2f}x, max {max(ratios):.2f}x),"
+          f" 2 workers {m_peer / m_two:.2f}x")
+    print(f"  target 20x with 1 worker: {'met' if m_peer / m_one >= 20 else 'NOT met'}")
     print(f"  speed-up over the warm-started peer: 1 worker {m_peer_warm / m_one:.2f}x")
     print(f"  scaling 1 -> 2 workers: {m_one / m_two:.2f}x")
     print(f"  per point, catapult_opt: {statistics.mean(solves):.1f} IPOPT solves "
@@ -150,8 +164,10 @@ def main() -> None:
           f"{statistics.median(iters):g}), "
           f"{statistics.mean(r['solve_time'] for r in one.rows) * 1e3:.1f} ms in IPOPT, "
           f"{statistics.mean(r['time'] for r in one.rows) * 1e3:.1f} ms in all")
+    starts = {k: sum(r["start"] == k for r in one.rows) for k in ("cold", "warm",
+                                                                   "cold after warm")}
     print(f"  warm starts: the first 6 points cost {sum(iters[:6])} iterations warm, "
-          f"{cold_iterations} cold; infeasible points are solved twice (warm, then cold)")
+          f"{cold_iterations} cold; points started {starts}")
     print(f"  per point, peer: {statistics.mean(evaluations):.1f} SLSQP evaluations "
           f"(each a solve_ivp launch; median {statistics.median(evaluations):g})")
     print(f"  answers: {both} points feasible for both, rail lengths agree to "

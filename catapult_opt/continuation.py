@@ -58,7 +58,7 @@ def _secant(last: Solution | None, before: Solution | None, ratio: float) -> Sol
     return dataclasses.replace(last, w=last.w + ratio * (last.w - before.w),
                                lam_x=last.lam_x + ratio * (last.lam_x - before.lam_x),
                                lam_g=last.lam_g + ratio * (last.lam_g - before.lam_g),
-                               _figures=None)
+                               _figures=None, start=None)
 
 
 def predicted(last: OptimisationResult, before: OptimisationResult,

@@ -325,7 +325,7 @@ def kinetic_energy(x, v, p: Params, mode: Mode, fidelity: str) -> tuple:
     return own * v**2 / 2, (m - own) * v**2 / 2
 
 
-_BLOCK = 128  # states per call of `Dynamics.rhs_at`
+_BLOCKS = (16, 128)  # states per call of `Dynamics.rhs_at`: a short run, a long one
 
 
 class Dynamics:
@@ -366,20 +366,21 @@ class Dynamics:
     def rhs_at(self, mode: Mode, y: np.ndarray, p: np.ndarray) -> np.ndarray:
         """``[v, a]`` (2 x N) at the N states ``y`` (2 x N), all in one mode.
 
-        Evaluated in blocks of a fixed width with one mapped function per
-        mode, so that no function is built per call.
+        Evaluated in blocks of fixed widths, one mapped function per mode and
+        width, so that no function is built per call.
         """
-        key = ("map", mode)
-        if key not in self._cache:
-            self._cache[key] = self.rhs(mode).map(_BLOCK)
-        many, n = self._cache[key], y.shape[1]
+        n = y.shape[1]
         out = np.empty((2, n))
-        for i in range(0, n, _BLOCK):
-            block = y[:, i:i + _BLOCK]
+        for i in range(0, n, _BLOCKS[-1]):
+            block = y[:, i:i + _BLOCKS[-1]]
             width = block.shape[1]
-            if width < _BLOCK:  # pad the last block with copies of its first state
-                block = np.hstack([block, np.repeat(block[:, :1], _BLOCK - width, axis=1)])
-            out[:, i:i + width] = np.asarray(many(block, p))[:, :width]
+            size = next(b for b in _BLOCKS if b >= width)
+            key = ("map", mode, size)
+            if key not in self._cache:
+                self._cache[key] = self.rhs(mode).map(size)
+            if width < size:  # pad the last block with copies of its first state
+                block = np.hstack([block, np.repeat(block[:, :1], size - width, axis=1)])
+            out[:, i:i + width] = np.asarray(self._cache[key](block, p))[:, :width]
         return out
 
     def static_balance(self, x: float, p: np.ndarray, aboard: bool) -> tuple[float, float]:

@@ -217,7 +217,8 @@ class Optimiser:
         that from a straight-line guess, before the solve counts as failed.
         """
         if warm is not None and warm.success:
-            sol = nlp.solve(parameters, bounds, warm.w, (warm.lam_x, warm.lam_g))
+            w, lam_x, lam_g = warm.start or (warm.w, warm.lam_x, warm.lam_g)
+            sol = nlp.solve(parameters, bounds, w, (lam_x, lam_g))
             self._count(sol)
             if sol.success:
                 return sol

@@ -74,6 +74,10 @@ class Trajectory:
         return next((e for e in self.events if e["kind"] == kind), None)
 
 
+#: s; a Newton correction of an event time shorter than this is a Taylor step
+TAYLOR_STEP = 1e-7
+
+
 class Simulator:
     """Simulates launches of one fidelity; integrators are built once per mode.
 
@@ -131,6 +135,9 @@ class Simulator:
         The cubic Hermite interpolant of the event indicator between the two
         grid points gives the first guess; Newton's method on the integrated
         state (safeguarded by bisection) then converges in one or two steps.
+        A last Newton step shorter than `TAYLOR_STEP` is taken by a Taylor
+        step of the state and the work instead of integrating again: its
+        error, a dt^2 / 2 < 1e-12 m at 100 m/s^2, lies below the integrator's.
         Returns the time offset, the state and the work done up to it.
         """
         one = self._integrator(segment)[1]
@@ -157,6 +164,11 @@ class Simulator:
                 hi = h
             s = slope(y)
             newton = h - g / s if s != 0 else np.nan
+            if lo < newton < hi and abs(newton - h) < TAYLOR_STEP:
+                dt = newton - h
+                ydot = np.asarray(rhs(y, p.dm)).ravel()
+                power = np.asarray(self.dynamics.power(segment.mode)(y, p.dm)).ravel()
+                return newton, y + dt * ydot, np.asarray(out["qf"]).ravel() + dt * power
             h = newton if lo < newton < hi else (lo + hi) / 2
             if hi - lo < 1e-15:
                 break

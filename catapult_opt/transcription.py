@@ -108,6 +108,8 @@ class Solution:
     parameters: np.ndarray = field(repr=False)
     nlp: LaunchNLP = field(repr=False, compare=False)
     _figures: dict | None = field(default=None, repr=False, compare=False)
+    #: IPOPT's own x, lam_x, lam_g (DM), handed back as they are to warm-start a solve
+    start: tuple | None = field(default=None, repr=False, compare=False)
 
     @property
     def figures(self) -> dict:
@@ -141,6 +143,7 @@ class LaunchNLP:
         self._size = 0
         self._build()
         self._solvers: dict[bool, ca.Function] = {}
+        self._bounds: dict[tuple, Bounds] = {}
         self._solver(warm=False)
         self.build_time = time.perf_counter() - t0
 
@@ -291,7 +294,16 @@ class LaunchNLP:
 
     # -- solving ---------------------------------------------------------------
     def bounds(self, lower: dict, upper: dict, scale: np.ndarray) -> Bounds:
-        """Variable bounds: design bounds by name (model units), one-way motion."""
+        """Variable bounds: design bounds by name (model units), one-way motion.
+
+        Kept per set of design bounds: a sweep asks for the same ones at every point.
+        """
+        key = (tuple(lower.items()), tuple(upper.items()), tuple(scale))
+        if key not in self._bounds:
+            self._bounds[key] = self._make_bounds(lower, upper, scale)
+        return self._bounds[key]
+
+    def _make_bounds(self, lower: dict, upper: dict, scale: np.ndarray) -> Bounds:
         lbx, ubx = np.full(self._size, -np.inf), np.full(self._size, np.inf)
         d = self._blocks["design"]
         lbx[d] = [lower[n] / c for n, c in zip(self.structure.free, scale)]
@@ -308,6 +320,7 @@ class LaunchNLP:
                 ubx[np.arange(blk.start, blk.stop, ns)] = 0.0   # x <= 0 in the run
         lbx[self._blocks["slack"]] = 0.0
         lbx[self._blocks["peak"]] = 0.0
+        lbx.setflags(write=False), ubx.setflags(write=False)  # shared between solves
         return Bounds(lbx, ubx, ca.DM(lbx), ca.DM(ubx))
 
     def solve(self, parameters: np.ndarray, bounds, w0: np.ndarray,
@@ -325,7 +338,8 @@ class LaunchNLP:
         w = np.clip(np.asarray(out["x"]).ravel(), bounds.lower, bounds.upper)
         return Solution(w, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(),
                         float(out["f"]), bool(stats["success"]), stats["return_status"],
-                        int(stats["iter_count"]), elapsed, parameters, self)
+                        int(stats["iter_count"]), elapsed, parameters, self,
+                        start=(out["x"], out["lam_x"], out["lam_g"]))
 
     def figures(self, w: np.ndarray, parameters: np.ndarray) -> dict:
         """Rail length, release speed, peak (g), efficiency, v_stall, x0 and parameters."""
