@@ -109,9 +109,11 @@ class Simulator:
             dae = {"x": y, "p": ca.vertcat(p, duration),
                    "ode": duration * self.dynamics.rhs(mode)(y, p),
                    "quad": duration * self.dynamics.power(mode)(y, p)}
-            # Adams: the launch is not stiff, and it needs fewer steps than BDF here
+            # Adams with functional iteration: the launch is not stiff, and it needs
+            # fewer steps than BDF and no Jacobian here
             opts = {"abstol": self.tolerance, "reltol": self.tolerance,
                     "linear_multistep_method": "adams",
+                    "nonlinear_solver_iteration": "functional",
                     "max_num_steps": 20000, "disable_internal_warnings": True,
                     "show_eval_warnings": False}
             grid = np.linspace(0, 1, self.samples_per_chunk + 1)[1:]
