@@ -1,14 +1,14 @@
-"""Warm starts along a sweep: a secant predictor for the next point's solves.
+"""Warm starts along a sweep: a polynomial predictor for the next point's solves.
 
 Along one axis of a sweep the optimum moves smoothly as long as the set of
 active constraints stays the same.  Each solve of the next point (the two
 frontier solves and every cord count) is then started not from the last
-point's solution but from the straight line through the last two: the
-primal-dual point moved on by the step between them, scaled to the next
-step.  The error of that guess is second order in the step, so IPOPT needs
-fewer iterations to converge.  Where the active set changed between the two
-points, or either solve failed, the last solution is used as it is: a
-secant across a change of active set points the wrong way.
+point's solution but from the polynomial through the last few (up to
+`DEGREE` + 1) solutions of the same solve, extrapolated one step on: primal
+and dual values alike.  The guess is off by a term of order DEGREE + 1 in
+the step, so IPOPT needs fewer iterations to converge.  Only solutions with
+the active set of the last one take part: a curve through a change of active
+set points the wrong way; with one such solution the last is used as it is.
 
 Only where IPOPT starts differs; what it converges to is checked as before
 (the feasibility test on the slacks and the re-simulation of the optimum).
@@ -23,26 +23,34 @@ import numpy as np
 from .optimiser import CountResult, OptimisationResult, Search
 from .transcription import Solution
 
+#: degree of the extrapolating polynomial (2: quadratic through the last three points)
+DEGREE = 2
 #: multipliers above this size (in the NLP's scaling) mark an active constraint or bound
 ACTIVE = 1e-6
 #: the next step may be at most this many times the last one
 MAX_RATIO = 2.0
 
 
-def step_ratio(before: dict, last: dict, next_: dict) -> float | None:
-    """How far ``next_`` lies beyond ``last`` along the line from ``before``.
+def positions_on_line(points: list[dict], next_: dict) -> list[float] | None:
+    """Where ``points`` (sweep points, path -> value, oldest first) lie along one key.
 
-    The three are sweep points (path -> value).  Returns the ratio of the
-    next step to the last, or None unless the three differ in one and the
-    same key, in the same direction, the next step at most `MAX_RATIO`
-    times the last.
+    Returns the values of the one key in which they and ``next_`` differ, or
+    None unless all of them differ in that key alone and move the same way,
+    the step to ``next_`` at most `MAX_RATIO` times the last.
     """
-    changed = [k for k in last if last[k] != before.get(k)]
-    if len(changed) != 1 or any(next_.get(k) != last[k] for k in last if k not in changed):
+    if len(points) < 2:
         return None
-    key = changed[0]
-    ratio = (float(next_[key]) - float(last[key])) / (float(last[key]) - float(before[key]))
-    return ratio if 0.0 < ratio <= MAX_RATIO else None
+    chain = [*points, next_]
+    changed = {k for a, b in zip(chain, chain[1:]) for k in a if a[k] != b.get(k)}
+    if len(changed) != 1:
+        return None
+    key = changed.pop()
+    t = [float(p[key]) for p in chain]
+    steps = np.diff(t)
+    if not (np.all(steps > 0) or np.all(steps < 0)) or abs(steps[-1]) > MAX_RATIO * abs(
+            steps[-2]):
+        return None
+    return t
 
 
 def _active(sol: Solution) -> np.ndarray:
@@ -50,34 +58,63 @@ def _active(sol: Solution) -> np.ndarray:
                            np.sign(sol.lam_g) * (np.abs(sol.lam_g) > ACTIVE)])
 
 
-def _secant(last: Solution | None, before: Solution | None, ratio: float) -> Solution | None:
-    """``last`` moved on by ``ratio`` times its change since ``before``, where that is safe."""
-    if (last is None or before is None or not (last.success and before.success)
-            or not np.array_equal(_active(last), _active(before))):
+def _weights(t: list[float], at: float) -> np.ndarray:
+    """Lagrange weights: the polynomial through values at ``t``, evaluated at ``at``."""
+    return np.array([np.prod([(at - tj) / (ti - tj) for j, tj in enumerate(t) if j != i])
+                     for i, ti in enumerate(t)])
+
+
+def _extrapolated(chain: list[Solution | None], t: list[float], at: float) -> Solution | None:
+    """The newest solution of ``chain`` (newest first) moved on to ``at``, where safe."""
+    last = chain[0]
+    if last is None or not last.success:
         return last
-    return dataclasses.replace(last, w=last.w + ratio * (last.w - before.w),
-                               lam_x=last.lam_x + ratio * (last.lam_x - before.lam_x),
-                               lam_g=last.lam_g + ratio * (last.lam_g - before.lam_g),
-                               _figures=None, start=None)
+    use = [last]
+    for sol in chain[1:DEGREE + 1]:
+        if sol is None or not sol.success or not np.array_equal(_active(sol), _active(last)):
+            break
+        use.append(sol)
+    if len(use) == 1:
+        return last
+    c = _weights(t[:len(use)], at)
+
+    def combine(name: str) -> np.ndarray:
+        return sum(ci * getattr(s, name) for ci, s in zip(c, use))
+
+    return dataclasses.replace(last, w=combine("w"), lam_x=combine("lam_x"),
+                               lam_g=combine("lam_g"), _figures=None, start=None)
 
 
-def predicted(last: OptimisationResult, before: OptimisationResult,
-              ratio: float) -> OptimisationResult:
-    """A warm start for the next sweep point from the results of the last two.
+def predicted(history: list[OptimisationResult], t: list[float], at: float
+              ) -> OptimisationResult:
+    """A warm start for the next sweep point from the results of the last ones.
 
-    Each solution of ``last``'s search is extrapolated along its change since
-    ``before`` (same NLP, same cord count or frontier, same active set);
-    everything else is ``last``'s.  Without two comparable searches, ``last``
-    itself is returned.
+    Parameters
+    ----------
+    history : list of OptimisationResult
+        The last converged results, oldest first.
+    t : list of float
+        Their positions along the swept key.
+    at : float
+        The next point's position.
+
+    Each solve of the newest result's search is extrapolated from the same
+    solve of the earlier ones (same NLP and grid); everything else is the
+    newest result's.
     """
-    a, b = last.search, before.search
-    if a is None or b is None or a.structure != b.structure or a.grid != b.grid:
+    last = history[-1]
+    newest_first = [r.search for r in reversed(history)]
+    if any(s is None or s.structure != last.search.structure or s.grid != last.search.grid
+           for s in newest_first):
         return last
-    counts_before = {r.count: r.solution for r in b.counts}
+    times = list(reversed(t))
+    counts = [{r.count: r.solution for r in s.counts} for s in newest_first]
+    a = newest_first[0]
     search = Search(
-        _secant(a.relaxed, b.relaxed, ratio),
-        [CountResult(r.count, _secant(r.solution, counts_before.get(r.count), ratio),
+        _extrapolated([s.relaxed for s in newest_first], times, at),
+        [CountResult(r.count, _extrapolated([c.get(r.count) for c in counts], times, at),
                      r.feasible) for r in a.counts],
-        frontier={s: _secant(f, b.frontier.get(s), ratio) for s, f in a.frontier.items()},
+        frontier={k: _extrapolated([s.frontier.get(k) for s in newest_first], times, at)
+                  for k in a.frontier},
         structure=a.structure, grid=a.grid, objective_scale=a.objective_scale)
     return dataclasses.replace(last, search=search)

@@ -33,7 +33,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .continuation import predicted, step_ratio
+from .continuation import DEGREE, positions_on_line, predicted
 from .grid import Axis, GridError, axes_of, serpentine
 from .problem import Problem, ProblemError, from_dict, load_problem
 from .progress import Progress
@@ -245,7 +245,7 @@ class PointSolver:
         self.optimiser = Optimiser()
         self.tag = digest(self.base, task)
         self.warm = None     # the last converged result of this run
-        self.history = []    # (values, result) of the last two converged results
+        self.history = []    # (values, result) of the last converged results, oldest first
 
     def solve(self, point: int, values: dict, problem: Problem | None = None) -> dict:
         """The row of one grid point (``problem``: the point's problem, if built already)."""
@@ -274,11 +274,11 @@ class PointSolver:
 
     def _warm_start(self, values: dict):
         """The last converged result, moved on along the sweep where it goes straight on."""
-        if len(self.history) < 2:
-            return self.warm
-        (v0, before), (v1, last) = self.history
-        ratio = step_ratio(v0, v1, values)
-        return self.warm if ratio is None else predicted(last, before, ratio)
+        for k in range(len(self.history), 1, -1):  # the longest run on one line
+            t = positions_on_line([v for v, _ in self.history[-k:]], values)
+            if t is not None:
+                return predicted([r for _, r in self.history[-k:]], t[:-1], t[-1])
+        return self.warm
 
     def _optimise(self, problem: Problem, values: dict) -> dict:
         attempts = []
@@ -306,7 +306,7 @@ class PointSolver:
                     "message": message, **counts}
         if result.feasible or _infeasible(result):
             self.warm = result
-            self.history = [*self.history[-1:], (values, result)]
+            self.history = [*self.history[-DEGREE:], (values, result)]
         status = ("optimal" if result.feasible else "unverified" if result.feasible_counts
                   else "infeasible")
         perf = result.verified.performance if result.verified is not None else None

@@ -7,7 +7,7 @@ point: a warm start may change how IPOPT gets there, never where it ends.
 import pytest
 
 import catapult_opt
-from catapult_opt.continuation import predicted, step_ratio
+from catapult_opt.continuation import _weights, positions_on_line, predicted
 from catapult_opt.optimiser import Optimiser
 from catapult_opt.sweep import sweep
 
@@ -21,32 +21,44 @@ def min_rail():
     return catapult_opt.load_problem("paper_min_rail")
 
 
-def test_step_ratio_only_straight_on_along_one_key():
+def test_positions_only_straight_on_along_one_key():
     a, b = {"m": 120.0, "n": 8}, {"m": 122.0, "n": 8}
-    assert step_ratio(a, b, {"m": 124.0, "n": 8}) == pytest.approx(1.0)
-    assert step_ratio(a, b, {"m": 126.0, "n": 8}) == pytest.approx(2.0)
-    assert step_ratio(a, b, {"m": 120.0, "n": 8}) is None     # turned back
-    assert step_ratio(a, b, {"m": 128.0, "n": 8}) is None     # too far ahead
-    assert step_ratio(a, b, {"m": 124.0, "n": 12}) is None    # another key moved too
-    assert step_ratio(b, {"m": 122.0, "n": 12}, {"m": 122.0, "n": 16}) == pytest.approx(1.0)
+    assert positions_on_line([a, b], {"m": 124.0, "n": 8}) == [120.0, 122.0, 124.0]
+    assert positions_on_line([a, b], {"m": 126.0, "n": 8}) == [120.0, 122.0, 126.0]
+    assert positions_on_line([a, b], {"m": 120.0, "n": 8}) is None    # turned back
+    assert positions_on_line([a, b], {"m": 128.0, "n": 8}) is None    # too far ahead
+    assert positions_on_line([a, b], {"m": 124.0, "n": 12}) is None   # another key moved too
+    assert positions_on_line([a], {"m": 122.0, "n": 8}) is None       # one point is no line
+    turn = [a, b, {"m": 122.0, "n": 12}]                                # a serpentine turn
+    assert positions_on_line(turn, {"m": 122.0, "n": 16}) is None
+    assert positions_on_line(turn[1:], {"m": 122.0, "n": 16}) == [8.0, 12.0, 16.0]
 
 
-def test_predicted_start_converges_to_the_cold_optimum_in_fewer_iterations(min_rail):
-    masses = (160.0, 162.0, 164.0)  # 19 cords at all three, the same active limits
+def test_lagrange_weights_reproduce_a_quadratic_exactly():
+    t, at = [120.0, 122.0, 125.0], 126.5
+    c = _weights(t, at)
+    for f in (lambda x: 1.0, lambda x: x, lambda x: 3 * x**2 - x + 2):
+        assert sum(ci * f(ti) for ci, ti in zip(c, t)) == pytest.approx(f(at), rel=1e-12)
+
+
+def test_predicted_starts_converge_to_the_cold_optimum_in_fewer_iterations(min_rail):
+    masses = (158.0, 160.0, 162.0, 164.0)  # 19 cords from 160 kg, the same active limits
     opt = Optimiser()
-    before = opt.optimise(min_rail.with_values({"uav.mass": masses[0]}))
-    last = opt.optimise(min_rail.with_values({"uav.mass": masses[1]}), warm=before)
-    point = min_rail.with_values({"uav.mass": masses[2]})
-    plain = opt.optimise(point, warm=last)
-    secant = opt.optimise(point, warm=predicted(last, before, 1.0))
+    history = [opt.optimise(min_rail.with_values({"uav.mass": masses[0]}))]
+    for m in masses[1:3]:
+        history.append(opt.optimise(min_rail.with_values({"uav.mass": m}), warm=history[-1]))
+    point = min_rail.with_values({"uav.mass": masses[3]})
+    plain = opt.optimise(point, warm=history[-1])
+    secant = opt.optimise(point, warm=predicted(history[-2:], list(masses[1:3]), masses[3]))
+    quadratic = opt.optimise(point, warm=predicted(history, list(masses[:3]), masses[3]))
     cold = Optimiser().optimise(point)
-    for result in (plain, secant):
+    for result in (plain, secant, quadratic):
         assert result.feasible and result.design["cord_count"] == cold.design["cord_count"]
         assert result.objective == pytest.approx(cold.objective, rel=REL)
         assert result.design["release_position"] == pytest.approx(
             cold.design["release_position"], rel=REL)
-    assert secant.solver["iterations"] < plain.solver["iterations"], (
-        secant.solver["iterations"], plain.solver["iterations"])
+    its = [r.solver["iterations"] for r in (plain, secant, quadratic)]
+    assert its[0] > its[1] >= its[2], its
 
 
 def test_infeasible_points_are_confirmed_cold_once_then_chain_warm(min_rail):
