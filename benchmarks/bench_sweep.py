@@ -11,10 +11,13 @@ with 2 workers each process takes half the grid and builds its own NLP, and
 the time includes starting the processes.  The peer (benchmarks/peer.py:
 SLSQP over solve_ivp, count relaxed, rounded up and re-solved) solves the
 points one after another, as a careful user would loop over it.  The
-contenders take turns, one sweep each per round, for --runs rounds, so that
-a slow spell of the shared machine falls on all of them; every figure is the
-median over the rounds, with the spread (min-max) beside it, and the
-speed-up is also given round by round.
+contenders take turns for --runs rounds, so that a slow spell of the shared
+machine falls on all of them: in each round the peer's sweep is cut into six
+runs of points with a whole 1-worker catapult_opt sweep before each (its
+time in the round is the mean of the six, taken over the same stretch of
+time as the peer's), then come the warm-started peer and the 2-worker
+sweep.  Every figure is the median over the rounds, with the spread
+(min-max) beside it, and the speed-up is also given round by round.
 
 The answers must agree: at every point both find a design meeting the
 requirements, or neither does; where both do, the same cord count and rail
@@ -39,6 +42,7 @@ import catapult_opt  # noqa: E402
 from catapult_opt.optimiser import _NLPS  # noqa: E402
 
 AGREE = 1e-3  # relative agreement demanded of the rail lengths (0.1 %)
+SLICES = 6    # catapult_opt sweeps per round, spread over the peer's sweep
 
 
 def timed(fn, runs: int) -> tuple[list[float], object]:
@@ -70,10 +74,7 @@ def main() -> None:
     vary = {"uav.mass": masses}
     n = len(masses)
 
-    # -- the peer, point after point ----------------------------------------------
-    def peer_sweep():
-        return [solve_min_rail(problem.with_values({"uav.mass": m})) for m in masses]
-
+    # -- the peer: point after point, or each point from the previous answer --------
     def peer_sweep_warm():
         """The peer again, each point started from the previous feasible answer."""
         need = problem.requirements.stall_margin * problem.launcher.stall_speed()
@@ -95,19 +96,31 @@ def main() -> None:
     t0 = time.perf_counter()
     first = catapult_opt.sweep(problem, vary, workers=1)  # builds the NLP: timed apart
     t_first = time.perf_counter() - t0
-    # the runs interleave, so that a slow spell of the (shared) machine falls on
-    # every contender alike; the ratio is also taken run by run
-    contenders = {"peer": peer_sweep, "peer_warm": peer_sweep_warm,
-                  "one": lambda: catapult_opt.sweep(problem, vary, workers=1),
-                  "two": lambda: catapult_opt.sweep(problem, vary, workers=2)}
-    times = {name: [] for name in contenders}
-    answers = {}
+    # The contenders take turns, so that a slow spell of the (shared) machine
+    # falls on all of them alike.  Within a round the peer's sweep is cut into
+    # SLICES runs of points, and a whole 1-worker sweep of catapult_opt runs
+    # before each: its time in the round is the mean of those, taken over the
+    # same stretch of time as the peer's.
+    def one_sweep():
+        return catapult_opt.sweep(problem, vary, workers=1)
+
+    t_peer, t_one, t_peer_warm, t_two = [], [], [], []
+    slices = np.array_split(np.arange(n), SLICES)
     for _ in range(args.runs):
-        for name, fn in contenders.items():
-            t, answers[name] = timed(fn, 1)
-            times[name] += t
-    t_peer, t_peer_warm, t_one, t_two = (times[k] for k in contenders)
-    peer, one, two = answers["peer"], answers["one"], answers["two"]
+        peer_time, ours, peer = 0.0, [], []
+        for part in slices:
+            t, one = timed(one_sweep, 1)
+            ours += t
+            t0 = time.perf_counter()
+            peer += [solve_min_rail(problem.with_values({"uav.mass": masses[i]}))
+                     for i in part]
+            peer_time += time.perf_counter() - t0
+        t_peer.append(peer_time)
+        t_one.append(statistics.mean(ours))
+        t, _ = timed(peer_sweep_warm, 1)
+        t_peer_warm += t
+        t, two = timed(lambda: catapult_opt.sweep(problem, vary, workers=2), 1)
+        t_two += t
     ratios = [a / b for a, b in zip(t_peer, t_one)]
     cold_iterations = sum(catapult_opt.Optimiser().optimise(
         problem.with_values({"uav.mass": m})).solver["iterations"] for m in masses[:6])

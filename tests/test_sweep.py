@@ -257,7 +257,7 @@ def test_envelope_ends_where_no_mass_can_be_launched():
     ok, edge = table.rows
     assert ok["status"] == "optimal" and edge["status"] == "infeasible"
     # the feasible masses at 31.5 m/s lie between the 10 g limit (light) and the speed
-    # (heavy), about 153-158.6 kg; at 32 m/s a 2 kg grid over them finds none
+    # (heavy), about 153-158.5 kg; at 32 m/s a 2 kg grid over them finds none
     masses = [140.0 + 2 * k for k in range(16)]
     feasible = [m for m in masses if catapult_opt.simulate(problem.with_values(
         {"cords.count": 20, "uav.stall_speed": stall[1], "uav.mass": m}))[1].feasible]
