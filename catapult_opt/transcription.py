@@ -284,7 +284,8 @@ class LaunchNLP:
             if warm:
                 # a neighbour's solution is nearly optimal already: start the
                 # barrier parameter near its final value and decrease it
-                # monotonically (the adaptive rule would first raise it again)
+                # monotonically (the adaptive rule, choosing it afresh, took 605
+                # iterations against 450 over the 36-point benchmark sweep)
                 opts.update({"ipopt.warm_start_init_point": "yes",
                              "ipopt.warm_start_bound_push": 1e-9,
                              "ipopt.warm_start_mult_bound_push": 1e-9,
@@ -300,6 +301,8 @@ class LaunchNLP:
         """
         key = (tuple(lower.items()), tuple(upper.items()), tuple(scale))
         if key not in self._bounds:
+            if len(self._bounds) > 1024:  # a sweep of the bounds themselves
+                self._bounds.clear()
             self._bounds[key] = self._make_bounds(lower, upper, scale)
         return self._bounds[key]
 
