@@ -25,8 +25,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from peer import solve_min_rail  # noqa: E402
@@ -67,8 +65,8 @@ def main() -> None:
 
     space = opt_module.DesignSpace.of(problem)
     p0 = parameter_values(problem.launcher)
-    params = np.concatenate([p0, space.scale, optimiser._settings(
-        problem, first.search.objective_scale, 1.0)])
+    params = nlp.parameters(p0, space.scale, optimiser._settings(
+        problem, problem.optimisation.search, first.search.objective_scale, 1.0))
     n = first.design["cord_count"]
     fixed = nlp.bounds(*space.fixing("cord_count", n), space.scale)
     free = nlp.bounds(space.lower, space.upper, space.scale)

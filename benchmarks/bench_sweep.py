@@ -6,7 +6,7 @@ uav.mass runs from 120 to 190 kg.  catapult_opt solves each point the way
 ``optimise`` does (the relaxation, the two frontier solves that bound the
 feasible cord counts, every count between them, the optimum verified by
 re-simulation),
-warm-started along the sweep (the secant predictor of `catapult_opt.continuation`);
+warm-started along the sweep (the quadratic predictor of `catapult_opt.continuation`);
 with 2 workers each process takes half the grid and builds its own NLP, and
 the time includes starting the processes.  The peer (benchmarks/peer.py:
 SLSQP over solve_ivp, count relaxed, rounded up and re-solved) solves the

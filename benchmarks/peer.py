@@ -23,8 +23,9 @@ class PaperCatapult:
     def __init__(self, problem):
         launcher = problem.launcher
         u, c, k, e = launcher.uav, launcher.catapult, launcher.cords, launcher.environment
-        curves = k.model.scaled_coefficients(k.free_length)
-        self.lower, self.upper = curves["unloading"], curves["loading"]
+        s = k.model.reference_length / k.free_length  # equal strain: the curve scaled
+        self.lower, self.upper = ((f.a1 * s, f.a2 * s**2, f.a3 * s**3)
+                                  for f in (k.model.unloading, k.model.loading))
         self.m_uav, self.m_lt = u.mass, c.trolley_mass
         self.mu, self.d, self.g = c.friction, c.pulley_offset, e.gravity
         self.alpha = math.radians(c.elevation)

@@ -8,10 +8,12 @@ The public API::
     table = sweep(problem, vary={"uav.mass": "120:190:8"})  # a warm-started grid
 """
 
+from .errors import ProblemError
 from .optimiser import OptimisationResult, Optimiser, optimise
 from .performance import Performance, simulate
-from .problem import Problem, ProblemError, load_problem
-from .sweep import SweepResult, sweep
+from .problem import Problem, load_problem
+from .sweep_table import SweepResult
+from .sweeps import sweep
 
 __all__ = ["OptimisationResult", "Optimiser", "Performance", "Problem", "ProblemError",
            "SweepResult", "load_problem", "optimise", "simulate", "sweep"]

@@ -11,11 +11,8 @@ import os
 import sys
 from pathlib import Path
 
-from .problem import ProblemError, load_problem, resolve
-
-
-class UsageError(Exception):
-    """Bad command-line input (exit code 2)."""
+from .errors import ProblemError, UsageError
+from .problem import load_problem, resolve
 
 
 def _check_output(out: str | None, problem_path: Path) -> None:
@@ -61,7 +58,7 @@ def _problem(args, *outputs: str | None):
 
 
 def _write_json(path: str | None, data: dict) -> None:
-    from .report import write_json
+    from .files import write_json
 
     if path:
         write_json(path, data)
@@ -86,10 +83,11 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_optimise(args) -> int:
+    from .files import write_atomic
     from .optimiser import optimise
     from .performance import simulator_for
     from .plots import count_figure, launch_figures
-    from .report import OBJECTIVE_UNITS, optimisation_report, problem_yaml, write_atomic
+    from .report import optimisation_report, problem_yaml
 
     path, problem = _problem(args, args.json, args.design)
     if problem.optimisation is None:
@@ -101,7 +99,7 @@ def cmd_optimise(args) -> int:
     if args.design and result.feasible:
         write_atomic(args.design, problem_yaml(
             result.design_problem(),
-            f"{problem.name}: the verified optimum of '{problem.optimisation.objective}'\n"
+            f"{problem.name}: the verified optimum of '{problem.optimisation.objective.text}'\n"
             f"from {path.name}; re-check it with: catapult-opt simulate {args.design}"))
         print(f"wrote {args.design}")
     if args.plots and result.solution is not None:
@@ -112,14 +110,13 @@ def cmd_optimise(args) -> int:
                                args.plots, problem.requirements.max_acceleration)
         if "cords.count" in o.variables:
             files.append(count_figure(result.feasible_counts, o.variables["cords.count"],
-                                      o.objective, OBJECTIVE_UNITS[o.measure],
-                                      Path(args.plots) / "cord_counts.png"))
+                                      o.objective, Path(args.plots) / "cord_counts.png"))
         print(f"wrote {len(files)} figures to {args.plots}")
     return 0 if result.feasible else 1
 
 
 def cmd_compare(args) -> int:
-    from .compare import compare, comparison_report
+    from .comparison import compare, comparison_report
 
     _, problem = _problem(args, args.json)
     result = compare(problem, breakdown=not args.no_breakdown)
@@ -129,10 +126,11 @@ def cmd_compare(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .grid import GridError, parse_vary
+    from .errors import GridError, SweepError
     from .report import sweep_report
-    from .sweep import SweepError, sweep
+    from .sweep_grid import parse_vary
     from .sweep_plots import sweep_figures
+    from .sweeps import sweep
 
     if args.resume and not args.csv:
         raise UsageError("--resume needs --csv OUT, the CSV of the sweep to continue")

@@ -94,18 +94,6 @@ class CordModel:
     reference_length: float
     max_elongation: float
 
-    def scaled_coefficients(self, free_length: float) -> dict[str, tuple[float, float, float]]:
-        """Coefficients for a cord of another free length, at equal strain.
-
-        A cord of free length ``b0`` at elongation ``e`` is at the strain of the
-        measured cord at ``e * reference_length / b0``.
-        """
-        k = self.reference_length / free_length
-        return {
-            branch: (c.a1 * k, c.a2 * k**2, c.a3 * k**3)
-            for branch, c in (("loading", self.loading), ("unloading", self.unloading))
-        }
-
 
 def read_table(text: str) -> tuple[dict[str, list[tuple[float, float]]], float]:
     """Parse a cord table: ``curve,elongation_m,force_N`` rows, ``#`` comments.

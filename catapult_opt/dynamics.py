@@ -51,14 +51,16 @@ import casadi as ca
 import numpy as np
 
 from .hardware import Launcher
+from .vocabulary import DESIGN_VARIABLES
 
 #: Names of the numeric parameters, in the order of the parameter vector.
 PARAMETERS = (
     "cord_count",        # n, -
     "free_length",       # b0, m
     "stretch",           # start stretch, fraction of b0
-    "load_a1", "load_a2", "load_a3",          # loading curve, N/m^k (per cord)
-    "unload_a1", "unload_a2", "unload_a3",    # unloading curve, N/m^k (per cord)
+    "load_a1", "load_a2", "load_a3",          # loading curve, N/m^k, of the measured cord
+    "unload_a1", "unload_a2", "unload_a3",    # unloading curve, N/m^k, of the measured cord
+    "reference_length",  # m, free length of the cord the curves were measured on
     "uav_mass",          # m_UAV, kg
     "trolley_mass",      # m_LT, kg
     "brake_force",       # F_BR, N
@@ -83,8 +85,6 @@ INDEX = {name: i for i, name in enumerate(PARAMETERS)}
 #: Names of the force components returned by `forces`, each in N along +x.
 FORCES = ("cords", "rope_friction", "thrust", "gravity", "rail_friction",
           "lift_friction", "drag", "brake")
-
-FIDELITIES = ("paper", "full")
 
 #: The corrections of fidelity ``full``, each switchable on its own.
 CORRECTIONS = ("rope_geometry", "hysteresis", "rope_friction", "mirror", "thrust_decay",
@@ -158,11 +158,13 @@ def side_of(x: float) -> int:
 def parameter_values(launcher: Launcher) -> np.ndarray:
     """The parameter vector of a launcher, in SI units (elevation in rad)."""
     u, c, k, e = launcher.uav, launcher.catapult, launcher.cords, launcher.environment
-    curves = k.model.scaled_coefficients(k.free_length)
     values = {
         "cord_count": k.count, "free_length": k.free_length, "stretch": k.stretch,
+        "reference_length": k.model.reference_length,
         "uav_mass": u.mass, "trolley_mass": c.trolley_mass, "brake_force": c.brake_force,
-        "friction": c.friction, "elevation": np.radians(c.elevation), "thrust": u.thrust,
+        "friction": c.friction,
+        "elevation": DESIGN_VARIABLES["catapult.elevation"].to_si(c.elevation),
+        "thrust": u.thrust,
         "drag_coefficient": u.drag_coefficient, "lift_coefficient": u.lift_coefficient,
         "reference_area": u.reference_area, "air_density": e.air_density,
         "pulley_offset": c.pulley_offset, "gravity": e.gravity,
@@ -178,7 +180,7 @@ def parameter_values(launcher: Launcher) -> np.ndarray:
         "rope_speed_mass": c.rope_mass + _rotor(c.fixed_pulley_inertia, c.fixed_pulley_radius),
     }
     for branch, prefix in (("loading", "load"), ("unloading", "unload")):
-        for i, a in enumerate(curves[branch], start=1):
+        for i, a in enumerate(getattr(k.model, branch).coefficients, start=1):
             values[f"{prefix}_a{i}"] = a
     return np.array([float(values[name]) for name in PARAMETERS])
 
@@ -260,9 +262,12 @@ def cord_force(x, p: Params, mode: Mode, fidelity: str):
     """
     prefix = "load" if mode.branch(fidelity) == "loading" else "unload"
     a1, a2, a3 = (getattr(p, f"{prefix}_a{i}") for i in (1, 2, 3))
+    # a cord of free length b0 at elongation e is at the strain of the measured
+    # cord (reference length L) at e L / b0: its curve is the measured one scaled
+    k = p.reference_length / p.free_length
 
     def curve(e):
-        return p.cord_count * (a1 * e + a2 * e**2 + a3 * e**3)
+        return p.cord_count * (a1 * k * e + a2 * k**2 * e**2 + a3 * k**3 * e**3)
 
     if not (_on(fidelity, "rope_geometry") or _on(fidelity, "mirror")):
         return curve(x / 2)  # the paper, eq. (12) and (35), as printed

@@ -14,12 +14,26 @@ Losses are reported positive when they take energy out of the launch.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from .dynamics import FORCES
-from .simulate import Trajectory
+from .simulation import Trajectory
+
+#: the forces that put energy into the launch (the rest take it out)
+SUPPLIED = ("cords", "thrust")
+
+
+def supplied_by(by_force: Mapping):
+    """A_C + A_T: the work (or power) of the supplying forces, from values by force name."""
+    return sum(by_force[name] for name in SUPPLIED)
+
+
+def efficiency_of(kinetic, supplied_work):
+    """eta = E_KF / (A_C + A_T), eq. (59): numbers or CasADi expressions."""
+    return kinetic / supplied_work
 
 
 @dataclass(frozen=True)
@@ -67,7 +81,7 @@ class EnergyAudit:
     @property
     def supplied(self) -> float:
         """A_C + A_T in J: what the cords and the propeller put in."""
-        return self.cords + self.thrust
+        return supplied_by(vars(self))
 
     @property
     def residual(self) -> float:
@@ -78,7 +92,7 @@ class EnergyAudit:
     @property
     def efficiency(self) -> float:
         """eta = E_KF / (A_C + A_T), eq. (59)."""
-        return self.kinetic / self.supplied
+        return efficiency_of(self.kinetic, self.supplied)
 
     def to_dict(self) -> dict[str, float]:
         """All terms, the friction total, the residual and its ratio to the supply."""

@@ -13,31 +13,20 @@ feasible one is re-simulated before it is reported.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .dynamics import PARAMETERS, parameter_values
+from .dynamics import parameter_values
+from .errors import ProblemError
 from .performance import simulator_for
-from .problem import Problem, ProblemError
-from .schema import DESIGN_VARIABLES
-from .simulate import Simulator
-from .transcription import (
-    NO_LIMIT,
-    SETTINGS,
-    Grid,
-    LaunchNLP,
-    Solution,
-    Structure,
-    scaled_slack,
-)
+from .problem import Problem
+from .settings import SearchSettings, ShootingGrid
+from .simulation import Simulator
+from .transcription import NO_LIMIT, LaunchNLP, NlpParameters, Solution, Structure
 from .verify import Verification, verify
+from .vocabulary import BY_PARAMETER, DESIGN_VARIABLES, REQUIREMENTS, design_of
 
-SLACK_WEIGHT = 1e3      # exact penalty on the scaled requirement violations
-FEASIBLE_SLACK = 1e-7   # scaled slack below which a solve meets its requirements
-MAX_REFINEMENTS = 3
-#: design dict key -> problem-file path (the inverse of `schema.DESIGN_VARIABLES`)
-DESIGN_PATHS = {name: path for path, name in DESIGN_VARIABLES.items()}
 _NLPS: dict[Structure, LaunchNLP] = {}
 
 
@@ -61,12 +50,12 @@ class DesignSpace:
     @classmethod
     def of(cls, problem: Problem) -> DesignSpace:
         paths = tuple(problem.optimisation.variables)
-        free = tuple(DESIGN_VARIABLES[path] for path in paths)
+        variables = [DESIGN_VARIABLES[path] for path in paths]
+        free = tuple(v.parameter for v in variables)
         lower, upper = {}, {}
-        for path, name in zip(paths, free):
-            lo, hi = problem.optimisation.variables[path]
-            convert = math.radians if name == "elevation" else float
-            lower[name], upper[name] = convert(lo), convert(hi)
+        for v in variables:
+            lo, hi = problem.optimisation.variables[v.path]
+            lower[v.parameter], upper[v.parameter] = v.to_si(lo), v.to_si(hi)
         scale = np.array([max(abs(lower[n]), abs(upper[n])) or 1.0 for n in free])
         return cls(free, paths, lower, upper, scale)
 
@@ -101,7 +90,7 @@ class Search:
     counts: list[CountResult]
     frontier: dict = field(default_factory=dict)
     structure: Structure | None = None
-    grid: Grid | None = None
+    grid: ShootingGrid | None = None
     objective_scale: float = 1.0
 
     @property
@@ -161,19 +150,19 @@ class OptimisationResult:
         """Cord count -> the best design the NLP found for it, for every feasible count."""
         if self.search is None:
             return {}
-        return {r.count: _design(r.solution.figures["parameters"]) for r in self.search.counts
+        return {r.count: design_of(r.solution.figures) for r in self.search.counts
                 if r.feasible}
 
     def design_problem(self) -> Problem:
         """The problem with the design found put in, ready to simulate or share."""
-        return self.problem.with_values({DESIGN_PATHS[name]: value
+        return self.problem.with_values({BY_PARAMETER[name].path: value
                                          for name, value in self.design.items()})
 
     def to_dict(self) -> dict:
         o = self.problem.optimisation
         return {
             "problem": self.problem.name, "fidelity": self.problem.fidelity,
-            "objective": {"name": o.objective, "value": self.objective},
+            "objective": {"name": o.objective.text, "value": self.objective},
             "design": self.design, "rail_length": self.rail_length,
             "feasible": self.feasible,
             "feasible_counts": {str(k): v for k, v in self.feasible_counts.items()},
@@ -181,6 +170,53 @@ class OptimisationResult:
             "verified": self.verified.to_dict() if self.verified else None,
             "solver": self.solver, "diagnosis": self.diagnosis,
         }
+
+
+@dataclass
+class SearchContext:
+    """Everything the solves of one optimisation share.
+
+    Attributes
+    ----------
+    problem : Problem
+        The problem being optimised.
+    space : DesignSpace
+        Its free parameters, bounds and scales.
+    nlp : LaunchNLP
+        The NLP of its structure.
+    parameters : NlpParameters
+        The NLP's parameters for this problem (objective weight 1).
+    cold : ColdStart
+        Initial guesses for a solve with no neighbour to start from.
+    simulator : Simulator
+        The verifying simulator.
+    settings : SearchSettings
+        Tolerances, penalty and repair settings.
+    """
+
+    problem: Problem
+    space: DesignSpace
+    nlp: LaunchNLP
+    parameters: NlpParameters
+    cold: ColdStart
+    simulator: Simulator
+    settings: SearchSettings
+
+    def feasible(self, sol: Solution) -> bool:
+        """The solve converged with every requirement met (to the feasibility slack)."""
+        return sol.success and sol.violation < self.settings.feasible_slack
+
+    def bounds(self, count: int | None = None):
+        """The design bounds, with the cord count fixed at ``count`` if given."""
+        space = self.space
+        if count is None:
+            return self.nlp.bounds(space.lower, space.upper, space.scale)
+        return self.nlp.bounds(*space.fixing("cord_count", count), space.scale)
+
+    def verify(self, sol: Solution) -> Verification:
+        """Re-simulate a solution's design against its figures."""
+        return verify(self.problem, sol.figures["parameters"], sol.figures, self.simulator,
+                      self.settings.verify_tolerance)
 
 
 class Optimiser:
@@ -199,30 +235,33 @@ class Optimiser:
         return self._simulators[key]
 
     # -- one structure ---------------------------------------------------------
-    def _settings(self, problem: Problem, objective_scale: float, weight: float) -> np.ndarray:
-        req, uav = problem.requirements, problem.launcher.uav
-        values = {"max_acceleration": req.max_acceleration, "stall_margin": req.stall_margin,
-                  "stall_speed": uav.stall_speed or 0.0,
-                  "max_lift_coefficient": uav.max_lift_coefficient or 1.0,
-                  "max_rail_length": req.max_rail_length or NO_LIMIT,
-                  "objective_scale": objective_scale, "objective_weight": weight,
-                  "slack_weight": SLACK_WEIGHT, "count_weight": 0.0}
-        return np.array([values[name] for name in SETTINGS])
+    @staticmethod
+    def _settings(problem: Problem, search: SearchSettings, objective_scale: float,
+                  weight: float) -> dict:
+        """The NLP's settings by name: the requirements and the objective's weighting."""
+        uav = problem.launcher.uav
+        req = asdict(problem.requirements)
+        req["max_rail_length"] = req["max_rail_length"] or NO_LIMIT
+        return {**req, "stall_speed": uav.stall_speed or 0.0,
+                "max_lift_coefficient": uav.max_lift_coefficient or 1.0,
+                "objective_scale": objective_scale, "objective_weight": weight,
+                "slack_weight": search.slack_weight, "count_weight": 0.0}
 
-    def _solve(self, nlp: LaunchNLP, parameters, bounds, cold: _ColdStart,
+    def _solve(self, ctx: SearchContext, parameters: NlpParameters, bounds,
                warm: Solution | None = None) -> Solution:
         """Solve from ``warm`` (a neighbouring solution) or cold.
 
         A warm start that fails is retried cold from the simulated guess, and
         that from a straight-line guess, before the solve counts as failed.
         """
+        nlp = ctx.nlp
         if warm is not None and warm.success:
             w, lam_x, lam_g = warm.start or (warm.w, warm.lam_x, warm.lam_g)
             sol = nlp.solve(parameters, bounds, w, (lam_x, lam_g))
             self._count(sol)
             if sol.success:
                 return sol
-        for w0 in (cold.w0(), cold.crude()):
+        for w0 in (ctx.cold.w0(), ctx.cold.crude()):
             sol = nlp.solve(parameters, bounds, w0)
             self._count(sol)
             if sol.success:
@@ -234,11 +273,7 @@ class Optimiser:
         self.iterations += sol.iterations
         self.solve_time += sol.time
 
-    @staticmethod
-    def _slack(nlp: LaunchNLP, sol: Solution) -> float:
-        return float(scaled_slack(nlp.block(sol.w, "slack")))
-
-    def _search(self, problem, space, nlp, parameters, cold, warm: Search | None) -> Search:
+    def _search(self, ctx: SearchContext, warm: Search | None) -> Search:
         """Solve the allowed cord counts (or the one design) and classify each.
 
         With a free count, two solves first find the fewest and the most
@@ -251,31 +286,32 @@ class Optimiser:
         solved.  A cold search starts from the relaxation (the count
         continuous); a warm one from the neighbour's frontier and counts.
         """
-        bounds = nlp.bounds(space.lower, space.upper, space.scale)
+        space, nlp, parameters = ctx.space, ctx.nlp, ctx.parameters
+        bounds = ctx.bounds()
         if "cord_count" not in space.free:
-            relaxed = self._solve(nlp, parameters, bounds, cold, warm and warm.relaxed)
-            n = problem.launcher.cords.count
-            return Search(relaxed, [self._classify(nlp, n, relaxed)])
-        relaxed = None if warm is not None else self._solve(nlp, parameters, bounds, cold)
+            relaxed = self._solve(ctx, parameters, bounds, warm and warm.relaxed)
+            n = ctx.problem.launcher.cords.count
+            return Search(relaxed, [self._classify(ctx, n, relaxed)])
+        relaxed = None if warm is not None else self._solve(ctx, parameters, bounds)
         lo, hi = int(space.lower["cord_count"]), int(space.upper["cord_count"])
         j = space.free.index("cord_count")
         frontier = {}
         for sense in (1, -1):
-            settings = self._settings(problem, 1.0, 0.0)  # no objective: the count alone
-            settings[SETTINGS.index("count_weight")] = float(sense)
-            weights = np.concatenate([parameters[:-len(SETTINGS)], settings])
+            # no objective: the count alone, fewest (+1) or most (-1)
+            weights = parameters.replace({"objective_scale": 1.0, "objective_weight": 0.0,
+                                          "count_weight": float(sense)})
             start = warm.frontier.get(sense) if warm is not None else relaxed
-            frontier[sense] = self._solve(nlp, weights, bounds, cold, start)
+            frontier[sense] = self._solve(ctx, weights, bounds, start)
         candidates = range(lo, hi + 1)
         ends = {s: nlp.block(f.w, "design")[j] * space.scale[j] for s, f in frontier.items()}
         if all(f.success for f in frontier.values()):
-            slacks = {s: self._slack(nlp, f) for s, f in frontier.items()}
-            if max(slacks.values()) < FEASIBLE_SLACK:
+            slacks = {s: f.violation for s, f in frontier.items()}
+            if max(slacks.values()) < ctx.settings.feasible_slack:
                 between = range(max(lo, math.ceil(ends[1] - 1e-6)),
                                 min(hi, math.floor(ends[-1] + 1e-6)) + 1)
                 if len(between):
                     candidates = between
-            elif min(slacks.values()) >= FEASIBLE_SLACK:
+            elif min(slacks.values()) >= ctx.settings.feasible_slack:
                 # no count can launch: the diagnosis needs only the counts nearest
                 # the design that comes closest
                 closest = ends[min(slacks, key=slacks.get)]
@@ -287,22 +323,22 @@ class Optimiser:
             centre = nlp.block(relaxed.w, "design")[j] * space.scale[j]
         else:  # the neighbour's best count, else the problem's own
             centre = next((r.count for r in warm.counts if r.feasible), None) if warm else None
-            centre = problem.launcher.cords.count if centre is None else centre
+            centre = ctx.problem.launcher.cords.count if centre is None else centre
         done: dict[int, Solution] = {}
         results = [CountResult(n, None, False) for n in range(lo, hi + 1) if n not in candidates]
         for n in sorted(candidates, key=lambda n: (abs(n - centre), n)):
             near = min(done or previous, key=lambda m: abs(m - n), default=None)
             start = previous.get(n) or done.get(near) or previous.get(near) or relaxed \
                 or frontier[1]
-            sol = self._solve(nlp, parameters, nlp.bounds(*space.fixing("cord_count", n),
-                                                          space.scale), cold, start)
+            sol = self._solve(ctx, parameters, ctx.bounds(n), start)
             if sol.success:
                 done[n] = sol
-            results.append(self._classify(nlp, n, sol))
+            results.append(self._classify(ctx, n, sol))
         return Search(relaxed, sorted(results, key=lambda r: r.count), frontier=frontier)
 
-    def _classify(self, nlp: LaunchNLP, count: int, sol: Solution) -> CountResult:
-        return CountResult(count, sol, sol.success and self._slack(nlp, sol) < FEASIBLE_SLACK)
+    @staticmethod
+    def _classify(ctx: SearchContext, count: int, sol: Solution) -> CountResult:
+        return CountResult(count, sol, ctx.feasible(sol))
 
     # -- the whole problem -----------------------------------------------------
     def optimise(self, problem: Problem, warm: OptimisationResult | None = None
@@ -321,45 +357,44 @@ class Optimiser:
         if o is None:
             raise ProblemError(problem.source, ["optimise: missing section; add "
                                                 "optimise.objective and optimise.variables"])
+        settings = o.search
         space = DesignSpace.of(problem)
         p0 = parameter_values(problem.launcher)
         simulator = self.simulator(problem)
-        grid = Grid(*o.intervals, o.substeps)
+        grid = o.grid
         if warm is not None and warm.search is not None:
             grid = warm.search.grid
         start = (self.solves, self.iterations, self.solve_time)
         build_time, refinements = 0.0, 0
         while True:
-            structure = Structure(problem.fidelity, space.free, o.measure, o.maximise,
-                                  problem.launcher.uav.stall_speed is None, grid)
+            structure = Structure(problem.fidelity, space.free, o.objective.text,
+                                  problem.launcher.uav.stall_speed is None, grid, settings.ipopt)
             if warm is not None and (warm.search is None or warm.search.structure != structure):
                 warm = None
             built = structure not in _NLPS
             nlp = nlp_for(structure)
             build_time += nlp.build_time if built else 0.0
-            cold = _ColdStart(nlp, simulator, p0, space.scale)
+            cold = ColdStart(nlp, simulator, p0, space.scale)
             if warm is not None:
                 scale = warm.search.objective_scale
             else:
-                figures0 = nlp.figures(cold.w0(), np.concatenate(
-                    [p0, space.scale, self._settings(problem, 1.0, 1.0)]))
-                scale = max(abs(_measure(o.measure, figures0)), 1e-3)
-            parameters = np.concatenate([p0, space.scale, self._settings(problem, scale, 1.0)])
-            search = self._search(problem, space, nlp, parameters, cold,
-                                  warm.search if warm is not None else None)
+                probe = nlp.parameters(p0, space.scale, self._settings(problem, settings, 1.0, 1.0))
+                scale = max(abs(o.objective.value(nlp.figures(cold.w0(), probe))), 1e-3)
+            parameters = nlp.parameters(p0, space.scale,
+                                        self._settings(problem, settings, scale, 1.0))
+            ctx = SearchContext(problem, space, nlp, parameters, cold, simulator, settings)
+            search = self._search(ctx, warm.search if warm is not None else None)
             search.structure, search.grid, search.objective_scale = structure, grid, scale
             feasible = [r for r in search.counts if r.feasible]
             if not feasible:
                 break
-            best = min(feasible, key=lambda r: (-1 if o.maximise else 1)
-                       * _measure(o.measure, r.solution.figures))
-            check = verify(problem, best.solution.figures["parameters"], best.solution.figures,
-                           simulator, o.verify_tolerance)
+            best = min(feasible, key=lambda r: o.objective.sense
+                       * o.objective.value(r.solution.figures))
+            check = ctx.verify(best.solution)
             sol = best.solution
             if check.ok:
-                sol, check = self._back_off(problem, space, nlp, parameters, cold, best, check,
-                                            simulator)
-            if check.ok or refinements == MAX_REFINEMENTS:
+                sol, check = self._back_off(ctx, best, check)
+            if check.ok or refinements == settings.refinements:
                 break
             grid, refinements, warm = grid.refined(), refinements + 1, None
         stats = {"solves": self.solves - start[0], "iterations": self.iterations - start[1],
@@ -367,68 +402,59 @@ class Optimiser:
                  "grid": {"intervals": list(grid.intervals), "substeps": grid.substeps},
                  "refinements": refinements}
         if not feasible:
-            return self._infeasible(problem, nlp, search, simulator, stats)
-        counts = {r.count: _measure(o.measure, r.solution.figures) for r in feasible}
-        counts[best.count] = _measure(o.measure, sol.figures)
+            return self._infeasible(ctx, search, stats)
+        counts = {r.count: o.objective.value(r.solution.figures) for r in feasible}
+        counts[best.count] = o.objective.value(sol.figures)
         return OptimisationResult(
-            problem, _design(sol.figures["parameters"]), _measure(o.measure, sol.figures),
+            problem, design_of(sol.figures), o.objective.value(sol.figures),
             sol.figures["rail_length"], check.ok, counts,
             check, stats, [] if check.ok else check.problems, sol, search)
 
-    def _back_off(self, problem, space, nlp, parameters, cold, best, check, simulator):
-        """Move each limit the simulation misses by 1.5 times the shortfall; solve again.
+    def _back_off(self, ctx: SearchContext, best: CountResult, check: Verification):
+        """Move each limit the simulation misses inward by a multiple of the shortfall.
 
         On its shooting grid the NLP puts an active requirement a hair either
         side of its limit (by the RK4 error, within the verification
-        tolerance). Solving again, warm, with that limit tightened by the
-        shortfall the simulation found gives a design the simulation confirms
-        with margins >= 0, for a change in the objective of the same small
-        order.  The problem's own limits are what the verification checks.
+        tolerance).  Solving again, warm, with that limit tightened by
+        `SearchSettings.back_off_factor` times the shortfall the simulation
+        found gives a design the simulation confirms with margins >= 0, for a
+        change in the objective of the same small order.  The problem's own
+        limits are what the verification checks.
         """
-        sol = best.solution
-        settings = parameters[-len(SETTINGS):].copy()
-        at = SETTINGS.index
-        bounds = (nlp.bounds(*space.fixing("cord_count", best.count), space.scale)
-                  if "cord_count" in space.free
-                  else nlp.bounds(space.lower, space.upper, space.scale))
-        for _ in range(2):
-            perf = check.performance
-            short = {k: -m for k, m in perf.margins.items() if m < 0}
+        sol, settings = best.solution, ctx.settings
+        parameters = ctx.parameters
+        bounds = ctx.bounds(best.count if "cord_count" in ctx.space.free else None)
+        for _ in range(settings.back_off_rounds):
+            short = {k: -m for k, m in check.performance.margins.items() if m < 0}
             if not short:
                 break
-            if "acceleration" in short:
-                settings[at("max_acceleration")] -= 1.5 * short["acceleration"]
-            if "release_speed" in short:
-                need = problem.requirements.stall_margin * perf.stall_speed
-                settings[at("stall_margin")] *= (need + 1.5 * short["release_speed"]) / need
-            if "rail_length" in short:
-                settings[at("max_rail_length")] -= 1.5 * short["rail_length"]
-            again = self._solve(nlp, np.concatenate([parameters[:-len(SETTINGS)], settings]),
-                                bounds, cold, sol)
-            if not (again.success and self._slack(nlp, again) < FEASIBLE_SLACK):
+            parameters = parameters.replace({
+                f"tighten.{k}": parameters[f"tighten.{k}"] + settings.back_off_factor * s
+                for k, s in short.items()})
+            again = self._solve(ctx, parameters, bounds, sol)
+            if not ctx.feasible(again):
                 break
-            recheck = verify(problem, again.figures["parameters"], again.figures, simulator,
-                             problem.optimisation.verify_tolerance)
+            recheck = ctx.verify(again)
             if not recheck.ok:
                 break
             sol, check = again, recheck
         return sol, check
 
-    def _infeasible(self, problem, nlp, search, simulator, stats) -> OptimisationResult:
+    def _infeasible(self, ctx: SearchContext, search: Search, stats: dict
+                    ) -> OptimisationResult:
         """The least-violation design, simulated, and what it fails by."""
         tried = [r for r in search.counts if r.solution is not None]
         solved = [r for r in tried if r.solution.success] or tried
-        sol = min(solved, key=lambda r: self._slack(nlp, r.solution)).solution
-        p = sol.figures["parameters"]
-        check = verify(problem, p, sol.figures, simulator, problem.optimisation.verify_tolerance)
-        lines = diagnose(problem, check, sol.success)
-        return OptimisationResult(problem, _design(p), _measure(problem.optimisation.measure,
-                                                                 sol.figures),
-                                  sol.figures["rail_length"], False, {}, check, stats, lines,
-                                  sol, search)
+        sol = min(solved, key=lambda r: r.solution.violation).solution
+        check = ctx.verify(sol)
+        lines = diagnose(ctx.problem, check, sol.success)
+        objective = ctx.problem.optimisation.objective
+        return OptimisationResult(ctx.problem, design_of(sol.figures),
+                                  objective.value(sol.figures), sol.figures["rail_length"],
+                                  False, {}, check, stats, lines, sol, search)
 
 
-class _ColdStart:
+class ColdStart:
     """The initial guess from a simulation of the problem's own design, made when needed."""
 
     def __init__(self, nlp: LaunchNLP, simulator: Simulator, p0: np.ndarray, scale):
@@ -449,51 +475,23 @@ class _ColdStart:
 
 def diagnose(problem: Problem, check: Verification, converged: bool) -> list[str]:
     """In the engineer's terms: which requirement cannot be met, and by how much."""
-    perf, req = check.performance, problem.requirements
+    perf = check.performance
     lines = ["no design within the bounds meets every requirement; at the best design "
              "found (re-simulated):"]
     if not converged:
         lines.append("(the solver did not converge; these are the figures of its last design)")
     if perf.failure:
         lines.append(f"the launch fails: {perf.failure}")
-    need = req.stall_margin * perf.stall_speed
-    m = perf.margins
     # a shortfall within the verification tolerance is the NLP's rounding, not a cause
-    failing = perf.failing(req, problem.optimisation.verify_tolerance)
-    if "acceleration" in failing:
-        lines.append(f"peak acceleration {perf.peak_acceleration_g:.2f} g exceeds the "
-                     f"{req.max_acceleration:g} g limit by {-m['acceleration']:.2f} g")
-    if "release_speed" in failing:
-        lines.append(f"release speed {perf.release_speed:.2f} m/s is {-m['release_speed']:.2f}"
-                     f" m/s short of the {need:.2f} m/s needed ({req.stall_margin:g} x "
-                     f"v_stall {perf.stall_speed:.2f} m/s)")
-    if "rail_length" in failing:
-        lines.append(f"the rail needed, {perf.rail_length:.3f} m, is {-m['rail_length']:.3f} m"
-                     f" longer than the {req.max_rail_length:g} m allowed")
+    failing = perf.failing(problem.optimisation.verify_tolerance)
+    settings, figures = asdict(problem.requirements), perf.figures()
+    for name, r in REQUIREMENTS.items():
+        if name in failing:
+            lines.append(r.shortfall(figures, perf.limits[name], perf.margins[name], settings))
     if len(lines) == 1:
         lines.append("every requirement holds in the simulation, but the NLP could not "
                      "confirm it; try a finer grid (optimise.intervals)")
     return lines
-
-
-def _measure(measure: str, figures: dict) -> float:
-    """The objective's value in its own unit from a figures dict."""
-    p = figures["parameters"]
-    if measure == "uav_mass":
-        return float(p[PARAMETERS.index("uav_mass")])
-    if measure == "cord_count":
-        return float(p[PARAMETERS.index("cord_count")])
-    if measure == "peak_acceleration":
-        return figures["peak_acceleration_g"]
-    return figures[measure]
-
-
-def _design(p: np.ndarray) -> dict:
-    """The design vector in the problem file's units."""
-    v = dict(zip(PARAMETERS, map(float, p)))
-    return {"cord_count": int(round(v["cord_count"])), "brake_force": v["brake_force"],
-            "release_position": v["release_position"], "uav_mass": v["uav_mass"],
-            "stretch": v["stretch"], "elevation": round(math.degrees(v["elevation"]), 10)}
 
 
 _DEFAULT = Optimiser()

@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .dynamics import Params, kinetic_energy, moving_mass, parameter_values
+from .dynamics import PARAMETERS, Params, kinetic_energy, moving_mass, parameter_values
 from .energy import EnergyAudit, audit
 from .phases import LAUNCH
 from .problem import Problem
-from .simulate import Simulator, Trajectory
+from .simulation import Simulator, Trajectory
+from .vocabulary import REQUIREMENTS
 
 
 @dataclass(frozen=True)
@@ -34,11 +35,15 @@ class Performance:
     stall_speed : float
         v_stall in m/s of the launched UAV.
     margins : dict
-        Each requirement's margin, positive when it holds: ``acceleration``
-        (g below the limit), ``release_speed`` (m/s above stall_margin *
-        v_stall) and ``rail_length`` (m below the limit, if one is set).
+        Each requirement's margin (`vocabulary.REQUIREMENTS`), positive when it
+        holds: ``acceleration`` (g below the limit), ``release_speed`` (m/s
+        above stall_margin * v_stall) and ``rail_length`` (m below the limit,
+        if one is set).
     failure : str or None
         Why the launch failed, if it did.
+    limits : dict
+        Each requirement's limit in its unit (g, m/s, m): what a margin is
+        relative to.
     """
 
     release_time: float
@@ -53,24 +58,28 @@ class Performance:
     stall_speed: float
     margins: dict
     failure: str | None
+    limits: dict
 
     @property
     def feasible(self) -> bool:
         """The launch released the UAV and every requirement holds."""
         return self.failure is None and all(m >= 0 for m in self.margins.values())
 
-    def limits(self, requirements) -> dict:
-        """Each requirement's limit in its unit (g, m/s, m): what a margin is relative to."""
-        out = {"acceleration": requirements.max_acceleration,
-               "release_speed": requirements.stall_margin * self.stall_speed}
-        if "rail_length" in self.margins:
-            out["rail_length"] = requirements.max_rail_length
-        return out
+    @property
+    def required_release_speed(self) -> float:
+        """The release speed the launch needed, m/s."""
+        return self.limits["release_speed"]
 
-    def failing(self, requirements, tolerance: float = 0.0) -> list[str]:
+    def failing(self, tolerance: float = 0.0) -> list[str]:
         """The requirements whose margin falls short by more than ``tolerance`` of the limit."""
-        limits = self.limits(requirements)
-        return [k for k, m in self.margins.items() if not m >= -tolerance * limits[k]]
+        return [k for k, m in self.margins.items() if not m >= -tolerance * self.limits[k]]
+
+    def figures(self) -> dict:
+        """The launch's figures by the names of `vocabulary` (parameters not included)."""
+        return {"rail_length": self.rail_length, "release_speed": self.release_speed,
+                "peak_acceleration_g": self.peak_acceleration_g,
+                "efficiency": self.energy.efficiency if self.energy else float("nan"),
+                "stall_speed": self.stall_speed}
 
     def to_dict(self) -> dict:
         """Plain data for JSON."""
@@ -103,11 +112,14 @@ def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Perform
     farthest = float(np.min(trajectory.x))
     rail = trajectory.start_position - farthest
     stall = problem.launcher.with_values(**{"uav.mass": float(Params(p).uav_mass)}).stall_speed()
-    req = problem.requirements
-    margins = {"acceleration": req.max_acceleration - peak,
-               "release_speed": speed - req.stall_margin * stall}
-    if req.max_rail_length is not None:
-        margins["rail_length"] = req.max_rail_length - rail
+    figures = {"rail_length": rail, "release_speed": speed, "peak_acceleration_g": peak,
+               "stall_speed": stall, **dict(zip(PARAMETERS, p))}
+    settings = asdict(problem.requirements)
+    margins, limits = {}, {}
+    for name, r in REQUIREMENTS.items():
+        limit = r.limit(settings, figures)
+        if limit is not None:
+            margins[name], limits[name] = r.margin(settings, figures), limit
     energy = None
     if release:
         # the release happens at the end of the inertial run, still in the launch mode's
@@ -120,13 +132,13 @@ def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Perform
         release_position=release["x"] if release else nan, peak_acceleration_g=peak,
         farthest_position=farthest, rail_length=rail,
         rest_time=rest["t"] if rest else nan, rest_position=rest["x"] if rest else nan,
-        energy=energy, stall_speed=stall, margins=margins, failure=trajectory.failure)
+        energy=energy, stall_speed=stall, margins=margins, failure=trajectory.failure,
+        limits=limits)
 
 
 def simulator_for(problem: Problem) -> Simulator:
     """A simulator with the problem's fidelity and numerical settings."""
-    s = problem.simulation
-    return Simulator(problem.fidelity, step=s.step, tolerance=s.tolerance)
+    return Simulator(problem.fidelity, problem.simulation)
 
 
 def simulate(problem: Problem, simulator: Simulator | None = None

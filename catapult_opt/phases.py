@@ -50,6 +50,29 @@ LAUNCH_SEQUENCE = (
 )
 
 
+def launch_end(segment: Segment, release_position) -> tuple[str, object]:
+    """The event that ends a phase of `LAUNCH_SEQUENCE` (the first it can end with).
+
+    The power stroke ends at position (1), ``("x", 0)``; the inertial run at
+    release, ``("x", release_position)``; braking at the farthest point (3),
+    ``("v", 0)``.  ``release_position`` may be a number or an expression.
+    """
+    return segment.events(release_position)[0]
+
+
+def one_way(segment: Segment) -> dict[str, int]:
+    """The signs position and velocity keep throughout a segment: ``{"x": +-1, "v": +-1}``.
+
+    Within one mode the trolley stays on its side of position (1) and moves
+    one way; the transcription makes these bounds on its nodes.
+    """
+    return {"x": segment.mode.side, "v": segment.mode.direction}
+
+
+#: state index of each event kind
+STATE = {"x": 0, "v": 1}
+
+
 def after_position_event(segment: Segment) -> Segment:
     """The segment that follows an ``x`` event of ``segment``."""
     if segment.phase == POWER_STROKE:

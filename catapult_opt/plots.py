@@ -13,7 +13,7 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from .cords import CordModel  # noqa: E402
 from .phases import PHASES  # noqa: E402
-from .simulate import Trajectory  # noqa: E402
+from .simulation import Trajectory  # noqa: E402
 
 PHASE_COLOURS = dict(zip(PHASES, ("#fde0c5", "#d6eaf8", "#d5f5e3", "#eeeeee")))
 
@@ -115,16 +115,15 @@ def launch_figures(tr: Trajectory, model: CordModel, directory: str | Path,
     return files
 
 
-def count_figure(feasible_counts: dict, bounds: tuple[float, float], objective: str,
-                 unit: str, path: Path) -> Path:
+def count_figure(feasible_counts: dict, bounds: tuple[float, float], objective,
+                 path: Path) -> Path:
     """The objective of every feasible cord count, the optimum marked."""
     fig, ax = plt.subplots(figsize=(7, 4))
     counts = sorted(feasible_counts)
     values = [feasible_counts[n] for n in counts]
     ax.plot(counts, values, "o-", color="C0", label="meets every requirement")
     if counts:
-        best = min(counts, key=lambda n: feasible_counts[n]) if objective.startswith(
-            "minimise") else max(counts, key=lambda n: feasible_counts[n])
+        best = min(counts, key=lambda n: objective.sense * feasible_counts[n])
         ax.plot([best], [feasible_counts[best]], "*", ms=14, color="C3", label="optimum")
     lo, hi = bounds
     infeasible = [n for n in range(int(lo), int(hi) + 1) if n not in feasible_counts]
@@ -135,8 +134,8 @@ def count_figure(feasible_counts: dict, bounds: tuple[float, float], objective: 
     ax.set_xlim(lo - 0.5, hi + 0.5)
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("cord count n")
-    ax.set_ylabel(f"{objective.split(' ', 1)[1].replace('_', ' ')} ({unit})")
-    ax.set_title(f"{objective} for each cord count")
+    ax.set_ylabel(f"{objective.quantity} ({objective.unit})")
+    ax.set_title(f"{objective.text} for each cord count")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return _save(fig, path)

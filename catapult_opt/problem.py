@@ -8,7 +8,7 @@ what is expected.
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
@@ -18,33 +18,20 @@ import yaml
 from . import cords as cord_data
 from .atmosphere import isa_density
 from .dynamics import CORRECTIONS, corrections_of, fidelity_name
+from .errors import GridError, ProblemError
 from .hardware import Catapult, CordSet, Environment, Launcher, Requirements, Uav
-from .schema import DESIGN_VARIABLES, OBJECTIVE_CHOICES, SCHEMA, Section, _did_you_mean
+from .schema import SCHEMA, Section, _did_you_mean, leaf_spec
+from .settings import (
+    TRANSCRIBED_PHASES,
+    IpoptSettings,
+    SearchSettings,
+    ShootingGrid,
+    SimulationSettings,
+)
+from .vocabulary import DESIGN_VARIABLES, OBJECTIVES, Objective
 
-
-class ProblemError(Exception):
-    """A problem file that cannot be used; ``errors`` lists each fault."""
-
-    def __init__(self, source: str, errors: list[str]):
-        self.source, self.errors = source, errors
-        super().__init__(f"{source}: " + ("\n  " if len(errors) > 1 else "")
-                         + "\n  ".join(errors))
-
-
-@dataclass(frozen=True)
-class SimulationSettings:
-    """Numerics of the event-driven simulation.
-
-    Attributes
-    ----------
-    step : float
-        Output grid spacing in s.
-    tolerance : float
-        CVODES relative and absolute tolerance.
-    """
-
-    step: float = 2e-3
-    tolerance: float = 1e-10
+__all__ = ["OptimisationSettings", "Problem", "ProblemError", "SimulationSettings",
+           "SweepSection", "from_dict", "load_problem", "resolve", "shipped_problems"]
 
 
 @dataclass(frozen=True)
@@ -53,29 +40,48 @@ class OptimisationSettings:
 
     Attributes
     ----------
-    objective : str
-        As written, e.g. ``"minimise rail_length"``.
-    measure : str
-        What the objective measures (see `schema.OBJECTIVE_CHOICES`).
-    maximise : bool
-        Maximise rather than minimise.
+    objective : Objective
+        What to optimise (`vocabulary.OBJECTIVES`).
     variables : dict
         Design-variable path -> ``(min, max)`` in the key's own unit.
-    intervals : tuple of int
-        Shooting intervals of the power stroke, inertial run and braking.
-    substeps : int
-        RK4 steps per interval.
-    verify_tolerance : float
-        Relative agreement demanded between NLP and simulation.
+    grid : ShootingGrid
+        The shooting grid the search starts on.
+    search : SearchSettings
+        Verification tolerance, refinements, penalty and solver settings.
     """
 
-    objective: str
-    measure: str
-    maximise: bool
+    objective: Objective
     variables: dict
-    intervals: tuple[int, int, int] = (12, 4, 4)
-    substeps: int = 2
-    verify_tolerance: float = 1e-3
+    grid: ShootingGrid = field(default_factory=ShootingGrid)
+    search: SearchSettings = field(default_factory=SearchSettings)
+
+    @property
+    def verify_tolerance(self) -> float:
+        """Relative agreement demanded between NLP and simulation."""
+        return self.search.verify_tolerance
+
+
+@dataclass(frozen=True)
+class SweepSection:
+    """The ``sweep`` section: a study the file carries with it.
+
+    Attributes
+    ----------
+    axes : tuple of Axis
+        The swept keys and their values, in the order given.
+    task : str or None
+        ``"optimise"`` or ``"simulate"``; None: optimise if the file has an
+        ``optimise`` section.
+    workers : int
+        Processes solving points in parallel.
+    plot : dict
+        ``x``, ``y``, ``series`` of the study's figure (None: the default).
+    """
+
+    axes: tuple
+    task: str | None = None
+    workers: int = 1
+    plot: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -97,6 +103,8 @@ class Problem:
         Numerics of the simulation.
     optimisation : OptimisationSettings or None
         The ``optimise`` section, if any.
+    sweep : SweepSection or None
+        The ``sweep`` section, if any.
     document : dict
         The validated file with defaults filled in, for derived problems.
     source : str
@@ -109,6 +117,7 @@ class Problem:
     requirements: Requirements
     simulation: SimulationSettings
     optimisation: OptimisationSettings | None
+    sweep: SweepSection | None
     document: dict
     source: str
 
@@ -232,8 +241,7 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
                       f"cords.max_stretch = {cords['max_stretch']!r}")
     fidelity = _fidelity(v, model, errors)
     optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
-    if v.get("sweep") is not None:
-        _sweep_errors(v["sweep"], errors)
+    sweep = _sweep(v["sweep"], errors) if v["sweep"] is not None else None
     if errors:
         return None  # type: ignore[return-value]
     env = dict(env, air_density=_air_density(env, fidelity))
@@ -245,7 +253,7 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
         Environment(**env),
     )
     return Problem(v["name"], fidelity, launcher, Requirements(**v["requirements"]),
-                   SimulationSettings(**v["simulation"]), optimisation, v, source)
+                   SimulationSettings(**v["simulation"]), optimisation, sweep, v, source)
 
 
 #: inputs of fidelity full -> the correction that uses them
@@ -281,7 +289,7 @@ def _fidelity(v: dict, model, errors: list[str]) -> str:
         for path, correction in FULL_ONLY.items():
             group, key = path.split(".")
             value = v[group][key]
-            if value is not None and value != _leaf_spec(path).default:
+            if value is not None and value != leaf_spec(path).default:
                 errors.append(f"{path} = {value!r}: used only by fidelity full (correction "
                               f"{correction}); set fidelity: full, or remove it")
         return "paper"
@@ -296,11 +304,6 @@ def _fidelity(v: dict, model, errors: list[str]) -> str:
         errors.append(f"cords.pre_stretch = {cords['pre_stretch']!r}: must be below "
                       f"cords.stretch = {cords['stretch']!r} (the cords must still "
                       "contract during the power stroke)")
-    bounds = ((v["optimise"] or {}).get("variables") or {}).get("cords.stretch")
-    if isinstance(bounds, dict) and isinstance(bounds.get("min"), (int, float)) \
-            and bounds["min"] <= cords["pre_stretch"]:
-        errors.append(f"optimise.variables.cords.stretch.min = {bounds['min']!r}: must be "
-                      f"above cords.pre_stretch = {cords['pre_stretch']!r}")
     if env["altitude"] is not None and env["air_density"] is not None:
         errors.append(f"environment.altitude = {env['altitude']!r}: give either altitude "
                       "(ISA density) or air_density, not both")
@@ -322,13 +325,6 @@ def _air_density(env: dict, fidelity: str) -> float:
     return env["air_density"] if env["air_density"] is not None else 1.225
 
 
-def _leaf_spec(path: str):
-    node = SCHEMA
-    for key in path.split("."):
-        node = node.keys[key]
-    return node
-
-
 def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
     """The ``optimise`` section: design variables and their bounds, objective, grid."""
     o = v["optimise"]
@@ -341,7 +337,8 @@ def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
         spec_vars = {}
     for path, bounds in spec_vars.items():
         where = f"optimise.variables.{path}"
-        if path not in DESIGN_VARIABLES:
+        variable = DESIGN_VARIABLES.get(path)
+        if variable is None:
             hint = _did_you_mean(str(path), DESIGN_VARIABLES)
             errors.append(f"{where}: not a design variable{hint} "
                           f"(design variables: {', '.join(DESIGN_VARIABLES)})")
@@ -349,10 +346,9 @@ def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
         if not isinstance(bounds, dict) or set(bounds) != {"min", "max"}:
             errors.append(f"{where} = {bounds!r}: expected {{min: .., max: ..}}")
             continue
-        leaf = _leaf_spec(path)
         bad = False
         for side in ("min", "max"):
-            message = leaf.check(bounds[side])
+            message = variable.check_bound(bounds[side])
             if message:
                 errors.append(f"{where}.{side} = {bounds[side]!r}: {message}")
                 bad = True
@@ -366,42 +362,46 @@ def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
         given = v[group][key]
         if not lo <= given <= hi:
             errors.append(f"{where}: the bounds [{lo!r}, {hi!r}] exclude the value given, "
-                          f"{path} = {given!r} ({leaf.unit})")
-        if path == "cords.stretch" and hi > v["cords"]["max_stretch"]:
-            errors.append(f"{where}.max = {hi!r}: beyond the cord maker's limit "
-                          f"cords.max_stretch = {v['cords']['max_stretch']!r}")
+                          f"{path} = {given!r} ({variable.unit})")
+        if variable.check is not None:
+            errors += variable.check(lo, hi, v)
         variables[path] = (float(lo), float(hi))
-    measure, maximise = OBJECTIVE_CHOICES.get(o["objective"], (None, False))
-    named = {"uav_mass": "uav.mass", "cord_count": "cords.count"}.get(measure)
-    if named and named not in spec_vars:
-        errors.append(f"optimise.objective = {o['objective']!r}: {named} is not among "
-                      "optimise.variables, so there is nothing to optimise")
+    objective = OBJECTIVES.get(o["objective"])
+    if objective is not None and objective.needs and objective.needs not in spec_vars:
+        errors.append(f"optimise.objective = {o['objective']!r}: {objective.needs} is not "
+                      "among optimise.variables, so there is nothing to optimise")
     intervals = _intervals(o["intervals"], errors)
     if errors or intervals is None:
         return None
-    return OptimisationSettings(o["objective"], measure, maximise, variables, intervals,
-                                int(o["substeps"]), o["verify_tolerance"])
+    search = SearchSettings(verify_tolerance=o["verify_tolerance"],
+                            refinements=int(o["refinements"]),
+                            ipopt=IpoptSettings(max_iterations=int(o["max_iterations"])))
+    return OptimisationSettings(objective, variables,
+                                ShootingGrid(*intervals, int(o["substeps"])), search)
 
 
-def _sweep_errors(sweep: dict, errors: list[str]) -> None:
-    """The ``sweep`` section's axes must name numeric keys and valid values."""
-    from .grid import GridError, axis
+def _sweep(section: dict, errors: list[str]) -> SweepSection | None:
+    """The ``sweep`` section: its axes must name numeric keys and valid values."""
+    from .sweep_grid import axis
 
-    vary = sweep["vary"]
+    vary = section["vary"]
     if not isinstance(vary, dict) or not vary:
         errors.append(f"sweep.vary = {vary!r}: expected a mapping of path -> START:STOP:COUNT "
                       "or a list of values, e.g. uav.mass: '120:190:36'")
-        return
+        return None
+    axes = []
     for path, spec in vary.items():
         try:
-            axis(str(path), spec)
+            axes.append(axis(str(path), spec))
         except GridError as err:
             errors.append(f"sweep.vary.{err}")
+    plot = {k: v for k, v in (section["plot"] or {}).items() if v is not None}
+    return SweepSection(tuple(axes), section["task"], int(section["workers"]), plot)
 
 
 def _intervals(spec, errors: list[str]) -> tuple[int, int, int] | None:
-    phases = ("power_stroke", "inertial_run", "braking")
-    defaults = dict(zip(phases, (12, 4, 4)))
+    phases = TRANSCRIBED_PHASES
+    defaults = dict(zip(phases, ShootingGrid().intervals))
     spec = {} if spec is None else spec
     if not isinstance(spec, dict):
         errors.append(f"optimise.intervals = {spec!r}: expected a mapping of "

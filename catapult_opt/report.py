@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import tempfile
-from pathlib import Path
+from dataclasses import asdict
 
 from .performance import Performance
 from .problem import Problem
+from .vocabulary import DESIGN_VARIABLES, REQUIREMENTS
 
 ENERGY_ROWS = (
     ("cords", "A_C", "cords (rope pull)"),
@@ -36,28 +34,17 @@ def requirement_lines(perf: Performance, problem: Problem, tolerance: float = 0.
     A shortfall no larger than ``tolerance`` of the limit (the optimiser's
     verification tolerance) is marked as within it rather than as failing.
     """
-    failing = perf.failing(problem.requirements, tolerance)
-    req = problem.requirements
-    need = req.stall_margin * perf.stall_speed
-    rows = [
-        (f"peak acceleration <= {req.max_acceleration:g} g",
-         f"{_fmt(perf.peak_acceleration_g, '.3f')} g", perf.margins["acceleration"], "g"),
-        (f"release speed >= {req.stall_margin:g} x {perf.stall_speed:.3f} m/s",
-         f"{perf.release_speed:.3f} m/s (need {need:.3f})",
-         perf.margins["release_speed"], "m/s"),
-    ]
-    if "rail_length" in perf.margins:
-        rows.append((f"rail length <= {req.max_rail_length:g} m",
-                     f"{perf.rail_length:.3f} m", perf.margins["rail_length"], "m"))
-    keys = ["acceleration", "release_speed", "rail_length"]
-
-    def verdict(key: str, margin: float) -> str:
-        if key in failing:
-            return "FAILS"
-        return "OK" if margin >= 0 else f"OK within {tolerance * 100:g} %"
-
-    return [f"  {name:<36} {value:<28} margin {_fmt(margin, '+.4g')} {unit:<4} "
-            f"{verdict(key, margin)}" for key, (name, value, margin, unit) in zip(keys, rows)]
+    failing = perf.failing(tolerance)
+    settings, figures = asdict(problem.requirements), perf.figures()
+    lines = []
+    for name, margin in perf.margins.items():
+        r, limit = REQUIREMENTS[name], perf.limits[name]
+        verdict = ("FAILS" if name in failing else "OK" if margin >= 0
+                   else f"OK within {tolerance * 100:g} %")
+        lines.append(f"  {r.condition(settings, figures, limit):<36} "
+                     f"{r.reading(figures, limit):<28} margin {_fmt(margin, '+.4g')} "
+                     f"{r.unit:<4} {verdict}")
+    return lines
 
 
 def simulation_report(problem: Problem, perf: Performance) -> str:
@@ -88,46 +75,6 @@ def simulation_report(problem: Problem, perf: Performance) -> str:
     return "\n".join(lines + ["", verdict])
 
 
-def _clean(value):
-    """JSON-safe data: NaN and inf become null, numpy scalars plain numbers."""
-    if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    if hasattr(value, "item"):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write a file through a temporary file and a rename, so it is never half-written."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def write_json(path: str | Path, data: dict) -> None:
-    """Write ``data`` as indented JSON, atomically."""
-    write_atomic(path, json.dumps(_clean(data), indent=2) + "\n")
-
-
-OBJECTIVE_UNITS = {"rail_length": "m", "uav_mass": "kg", "cord_count": "cords",
-                   "efficiency": "-", "peak_acceleration": "g"}
-DESIGN_KEYS = {"cord_count": ("cords.count", "", "d"), "brake_force": ("catapult.brake_force",
-               "N", ".1f"), "release_position": ("catapult.release_position", "m", ".4f"),
-               "uav_mass": ("uav.mass", "kg", ".2f"), "stretch": ("cords.stretch", "-", ".4f"),
-               "elevation": ("catapult.elevation", "deg", ".3f")}
-
-
 def _ranges(counts: list[int]) -> str:
     """[1, 2, 3, 7] -> '1-3, 7'."""
     out, run = [], []
@@ -144,20 +91,21 @@ def _ranges(counts: list[int]) -> str:
 def optimisation_report(result) -> str:
     """The report of `catapult-opt optimise`."""
     problem, o = result.problem, result.problem.optimisation
-    unit = OBJECTIVE_UNITS[o.measure]
+    unit, objective = o.objective.unit, o.objective.text
     lines = [f"{problem.name}  (fidelity: {problem.fidelity})", ""]
     if result.feasible:
-        lines.append(f"{o.objective}: {result.objective:.6g} {unit}   "
+        lines.append(f"{objective}: {result.objective:.6g} {unit}   "
                      "OPTIMUM (verified by simulation)")
     elif result.feasible_counts:
-        lines.append(f"{o.objective}: NO VERIFIED OPTIMUM (the simulation does not confirm "
+        lines.append(f"{objective}: NO VERIFIED OPTIMUM (the simulation does not confirm "
                      "the NLP; see below)")
     else:
-        lines.append(f"{o.objective}: INFEASIBLE, no design meets every requirement; "
+        lines.append(f"{objective}: INFEASIBLE, no design meets every requirement; "
                      "the best design found:")
     lines += ["", "Design"]
-    for name, value in result.design.items():
-        path, u, spec = DESIGN_KEYS[name]
+    for v in DESIGN_VARIABLES.values():
+        value, path, spec = result.design[v.parameter], v.path, v.fmt
+        u = "" if v.unit == "-" and v.integer else v.unit
         bounds = o.variables.get(path)
         where = "fixed"
         if bounds:

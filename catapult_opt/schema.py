@@ -10,6 +10,16 @@ import difflib
 import math
 from dataclasses import dataclass, field
 
+from .settings import (
+    TRANSCRIBED_PHASES,
+    IpoptSettings,
+    SearchSettings,
+    ShootingGrid,
+    SimulationSettings,
+    default,
+)
+from .vocabulary import DESIGN_VARIABLES, OBJECTIVES
+
 
 @dataclass(frozen=True)
 class Number:
@@ -152,24 +162,7 @@ def _did_you_mean(word: str, options) -> str:
 
 
 POSITIVE = {"low": 0.0, "low_open": True}
-
-#: problem-file path of each design variable -> parameter of the model
-DESIGN_VARIABLES = {
-    "cords.count": "cord_count",
-    "catapult.brake_force": "brake_force",
-    "catapult.release_position": "release_position",
-    "uav.mass": "uav_mass",
-    "cords.stretch": "stretch",
-    "catapult.elevation": "elevation",
-}
-#: objective as written in a problem file -> (measure, maximise)
-OBJECTIVE_CHOICES = {
-    "minimise rail_length": ("rail_length", False),
-    "maximise uav.mass": ("uav_mass", True),
-    "minimise cords.count": ("cord_count", False),
-    "maximise efficiency": ("efficiency", True),
-    "minimise peak_acceleration": ("peak_acceleration", False),
-}
+_GRID = ShootingGrid()
 
 SCHEMA = Section("A problem file.", {
     "name": Text("A label for reports.", default="catapult problem"),
@@ -285,19 +278,31 @@ SCHEMA = Section("A problem file.", {
                                   required=False),
     }, required=False),
     "optimise": Section("Design optimisation (catapult-opt optimise).", {
-        "objective": Choice(tuple(OBJECTIVE_CHOICES), "What to optimise."),
+        "objective": Choice(tuple(OBJECTIVES), "What to optimise."),
         "variables": Custom("Design variables, each '<path>: {min: .., max: ..}' in the key's "
                             "own unit, the value given above being the first guess; paths: "
                             + ", ".join(DESIGN_VARIABLES) + ".",
                             "a mapping of path -> {min, max}", default={}),
-        "intervals": Custom("Shooting intervals per phase, {power_stroke: 12, inertial_run: 4,"
-                            " braking: 4}; refined by the verification when needed.",
+        "intervals": Custom("Shooting intervals per phase, {"
+                            + ", ".join(f"{k}: {n}" for k, n in zip(TRANSCRIBED_PHASES,
+                                                                    _GRID.intervals))
+                            + "}; refined by the verification when needed.",
                             "a mapping of phase -> integer >= 2", default={}),
         "substeps": Number("-", "RK4 steps per shooting interval.", low=1, high=50,
-                           integer=True, default=2, required=False),
+                           integer=True, default=_GRID.substeps, required=False),
         "verify_tolerance": Number("-", "Largest relative difference allowed between the "
                                    "NLP's figures and the simulation's.", low=1e-8,
-                                   high=0.05, default=1e-3, required=False),
+                                   high=0.05, default=default(SearchSettings,
+                                                              "verify_tolerance"),
+                                   required=False),
+        "refinements": Number("-", "Times the shooting grid may be doubled when the "
+                              "re-simulation does not confirm the NLP.", low=0, high=6,
+                              integer=True, default=default(SearchSettings, "refinements"),
+                              required=False),
+        "max_iterations": Number("-", "IPOPT iterations per solve before it gives up.",
+                                 low=10, high=10000, integer=True,
+                                 default=default(IpoptSettings, "max_iterations"),
+                                 required=False),
     }, required=False),
     "sweep": Section("A parameter sweep or design study (catapult-opt sweep).", {
         "vary": Custom("The swept keys, each '<path>: START:STOP:COUNT' (COUNT evenly spaced "
@@ -320,9 +325,13 @@ SCHEMA = Section("A problem file.", {
     }, required=False),
     "simulation": Section("Numerical settings of the event-driven simulation.", {
         "step": Number("s", "Output grid spacing (and event bracket).", low=1e-5, high=0.05,
-                       default=2e-3, required=False),
+                       default=default(SimulationSettings, "step"), required=False),
         "tolerance": Number("-", "CVODES relative and absolute tolerance.", low=1e-14,
-                            high=1e-4, default=1e-10, required=False),
+                            high=1e-4, default=default(SimulationSettings, "tolerance"),
+                            required=False),
+        "max_time": Number("s", "Simulated time after which a launch that has not come to "
+                           "rest fails.", low=0.1, high=600.0,
+                           default=default(SimulationSettings, "max_time"), required=False),
     }, required=False),
 })
 
@@ -335,6 +344,14 @@ def walk(section: Section = SCHEMA, prefix: str = ""):
             yield from walk(spec, path + ".")
         else:
             yield path, spec
+
+
+def leaf_spec(path: str):
+    """The schema entry of a dotted path (`KeyError` if there is none)."""
+    node = SCHEMA
+    for key in path.split("."):
+        node = node.keys[key]
+    return node
 
 
 def reference_table() -> str:

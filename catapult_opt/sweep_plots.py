@@ -9,8 +9,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .grid import sweepable_paths  # noqa: E402
-from .sweep import COLUMN_LABELS, SweepResult  # noqa: E402
+from .sweep_grid import sweepable_paths  # noqa: E402
+from .sweep_table import COLUMN_LABELS, SweepResult  # noqa: E402
 
 
 def label(result: SweepResult, column: str) -> str:
@@ -22,17 +22,14 @@ def label(result: SweepResult, column: str) -> str:
         doc = paths[column].doc.split(";")[0].split(" (")[0].split(", in ")[0].rstrip(".")
         return f"{column}: {doc[0].lower() + doc[1:]}{unit}"
     if column == "objective" and result.objective:
-        sense, what = result.objective.split(" ", 1)
-        named = {"uav.mass": "heaviest UAV", "rail_length": "shortest rail",
-                 "cords.count": "fewest cords"}.get(what)
-        best = named or {"maximise": "largest", "minimise": "smallest"}[sense]
-        return f"{best}, {what}{unit}"
+        objective = result.problem.optimisation.objective
+        return f"{objective.label}, {objective.text.split(' ', 1)[1]}{unit}"
     return f"{COLUMN_LABELS.get(column, column)}{unit}"
 
 
 def defaults(result: SweepResult) -> tuple[str, str, str | None]:
     """(x, y, series) of a study: from its ``sweep.plot`` section, else the swept paths."""
-    plot = (result.problem.document.get("sweep") or {}).get("plot") or {}
+    plot = result.problem.sweep.plot if result.problem.sweep is not None else {}
     paths = [a.path for a in result.axes]
     x = plot.get("x") or paths[0]
     y = plot.get("y") or ("objective" if result.objective else "rail_length")

@@ -4,17 +4,22 @@ The power stroke, the inertial run and braking (to the farthest point) each
 get a free duration, scaled onto [0, 1], and a grid of shooting nodes joined
 by hand-written RK4 intervals evaluated with ``map``.  The state is
 ``[x, v]``, position (m) and velocity (m/s), and for the efficiency objective
-also ``W``, the work supplied by the cords and the thrust (J).  Phase ends are boundary constraints:
-x = 0 ends the stroke, x = release position ends the run, v = 0 ends braking.
+also ``W``, the work supplied by the cords and the thrust (J).  Each phase
+ends at the event `phases.launch_end` gives it (x = 0, x = release position,
+v = 0), a boundary constraint, and keeps the signs `phases.one_way` gives it,
+bounds on its nodes.
 
-The NLP is built once per `Structure` (fidelity, free parameters, objective,
-grid); every number, the hardware, the bounds and the requirements included,
-is passed at solve time.
+Requirements and objectives come from `vocabulary`: each requirement is a
+constraint on the launch's figures with a non-negative slack under an exact
+penalty.  The NLP is built once per `Structure` (fidelity, free parameters,
+objective, grid); every number, the hardware, the bounds and the
+requirements included, is passed at solve time in its `NlpParameters`.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -22,42 +27,17 @@ import numpy as np
 
 from .atmosphere import stall_speed
 from .dynamics import FORCES, PARAMETERS, Dynamics, Params, moving_mass, start_position
-from .phases import LAUNCH_SEQUENCE
+from .energy import efficiency_of, supplied_by
+from .phases import LAUNCH_SEQUENCE, STATE, launch_end, one_way
+from .settings import IpoptSettings, ShootingGrid
+from .vocabulary import OBJECTIVES, REQUIREMENTS, scaled_violation
 
-#: objective name -> what it measures
-OBJECTIVES = ("rail_length", "uav_mass", "cord_count", "efficiency", "peak_acceleration")
-#: requirement slacks, in the order of the ``slack`` block, and the typical size
-#: of each (g, m/s, m) that scales it in the penalty and the feasibility test
-SLACKS = ("acceleration", "release_speed", "rail_length")
-SLACK_SCALES = (10.0, 30.0, 10.0)
-
-
-def scaled_slack(slack) -> float:
-    """The requirement violation of a slack vector, each in its typical size."""
-    return sum(slack[i] / c for i, c in enumerate(SLACK_SCALES))
-#: the numbers of an NLP beside the model parameters, in order
+#: the numbers of an NLP beside the model parameters and the design scales
 SETTINGS = ("max_acceleration", "stall_margin", "stall_speed", "max_lift_coefficient",
             "max_rail_length", "objective_scale", "objective_weight", "slack_weight",
-            "count_weight")
+            "count_weight", *(f"tighten.{name}" for name in REQUIREMENTS))
+#: the rail limit the NLP sees when the problem sets none, m
 NO_LIMIT = 1e6
-
-
-@dataclass(frozen=True)
-class Grid:
-    """Shooting intervals per phase and RK4 steps per interval."""
-
-    power_stroke: int = 12
-    inertial_run: int = 4
-    braking: int = 4
-    substeps: int = 2
-
-    @property
-    def intervals(self) -> tuple[int, int, int]:
-        return (self.power_stroke, self.inertial_run, self.braking)
-
-    def refined(self) -> Grid:
-        """Twice the intervals in every phase."""
-        return Grid(*(2 * n for n in self.intervals), self.substeps)
 
 
 @dataclass(frozen=True)
@@ -71,30 +51,74 @@ class Structure:
     free : tuple of str
         Names (of `dynamics.PARAMETERS`) that are decision variables.
     objective : str
-        One of `OBJECTIVES`.
-    maximise : bool
-        Maximise rather than minimise.
+        A key of `vocabulary.OBJECTIVES`, ``"minimise rail_length"``.
     stall_from_mass : bool
         v_stall follows from the (possibly free) UAV mass and C_L,max.
-    grid : Grid
+    grid : ShootingGrid
         Discretisation.
+    ipopt : IpoptSettings
+        The solver's options.
     """
 
     fidelity: str
     free: tuple[str, ...]
     objective: str
-    maximise: bool
     stall_from_mass: bool
-    grid: Grid
+    grid: ShootingGrid
+    ipopt: IpoptSettings = field(default_factory=IpoptSettings)
+
+
+class NlpParameters:
+    """The NLP's parameter vector by name: model parameters, design scales, settings.
+
+    Names are those of `dynamics.PARAMETERS`, ``scale.<free parameter>`` and
+    `SETTINGS`.  Immutable: `replace` gives a copy with some values changed.
+    """
+
+    def __init__(self, names: tuple[str, ...], values: np.ndarray):
+        self.names = names
+        self._index = {n: i for i, n in enumerate(names)}
+        self._values = np.array(values, dtype=float)
+        self._values.setflags(write=False)
+        self._dm: ca.DM | None = None
+
+    @classmethod
+    def layout(cls, free: tuple[str, ...]) -> tuple[str, ...]:
+        """The names of the vector of an NLP with these free parameters, in order."""
+        return (*PARAMETERS, *(f"scale.{n}" for n in free), *SETTINGS)
+
+    def __getitem__(self, name: str) -> float:
+        return float(self._values[self._index[name]])
+
+    def replace(self, changes: Mapping[str, float]) -> NlpParameters:
+        """A copy with the named values changed."""
+        values = self._values.copy()
+        for name, value in changes.items():
+            values[self._index[name]] = value
+        return NlpParameters(self.names, values)
+
+    @property
+    def model(self) -> np.ndarray:
+        """The model's parameter vector (`dynamics.PARAMETERS`)."""
+        return self._values[:len(PARAMETERS)]
+
+    def pack(self) -> np.ndarray:
+        """The whole vector, in the NLP's order (read-only)."""
+        return self._values
+
+    def dm(self) -> ca.DM:
+        """The vector as CasADi DM, converted once (a numpy argument is converted per call)."""
+        if self._dm is None:
+            self._dm = ca.DM(self._values)
+        return self._dm
 
 
 @dataclass
 class Solution:
     """One IPOPT solve: the raw vectors and what they mean.
 
-    ``figures`` (rail length, release speed, ... see `LaunchNLP.figures`) are
-    evaluated when first asked for: most solves of a search only classify a
-    count or start the next one.
+    ``figures`` (see `LaunchNLP.figures`) are evaluated when first asked for:
+    most solves of a search only classify a count or start the next one.
     """
 
     w: np.ndarray
@@ -105,7 +129,7 @@ class Solution:
     status: str
     iterations: int
     time: float
-    parameters: np.ndarray = field(repr=False)
+    parameters: NlpParameters = field(repr=False)
     nlp: LaunchNLP = field(repr=False, compare=False)
     _figures: dict | None = field(default=None, repr=False, compare=False)
     #: IPOPT's own x, lam_x, lam_g (DM), handed back as they are to warm-start a solve
@@ -116,6 +140,11 @@ class Solution:
         if self._figures is None:
             self._figures = self.nlp.figures(self.w, self.parameters)
         return self._figures
+
+    @property
+    def violation(self) -> float:
+        """The scaled requirement violation at this solution (0: all met)."""
+        return float(scaled_violation(self.nlp.block(self.w, "slack")))
 
 
 @dataclass(frozen=True)
@@ -136,9 +165,11 @@ class LaunchNLP:
     def __init__(self, structure: Structure):
         t0 = time.perf_counter()
         self.structure = structure
+        self.objective = OBJECTIVES[structure.objective]
         self.dynamics = Dynamics(structure.fidelity)
         # the supplied work W is a state only when the efficiency is wanted
-        self.n_states = 3 if structure.objective == "efficiency" else 2
+        self.n_states = 3 if self.objective.figure == "efficiency" else 2
+        self.parameter_names = NlpParameters.layout(structure.free)
         self._blocks: dict[str, slice] = {}
         self._size = 0
         self._build()
@@ -161,19 +192,25 @@ class LaunchNLP:
         """States ``[x, v(, W)]`` (n_states x N+1) of phase 0, 1 or 2."""
         return self.block(w, f"X{phase}").reshape(-1, self.n_states).T
 
+    def parameters(self, model: np.ndarray, scale: np.ndarray, settings: Mapping[str, float]
+                   ) -> NlpParameters:
+        """The parameter vector of a solve: model parameters, design scales, settings."""
+        values = np.concatenate([model, scale, [float(settings.get(n, 0.0)) for n in SETTINGS]])
+        return NlpParameters(self.parameter_names, values)
+
     # -- the NLP ---------------------------------------------------------------
     def _step(self, mode) -> ca.Function:
         """RK4 over one shooting interval of length h, ``substeps`` steps."""
         y = ca.SX.sym("y", self.n_states)
         p, h = ca.SX.sym("p", len(PARAMETERS)), ca.SX.sym("h")
         rhs, power = self.dynamics.rhs(mode), self.dynamics.power(mode)
-        supplied = [FORCES.index("cords"), FORCES.index("thrust")]
 
         def f(z):
             if self.n_states == 2:
                 return rhs(z, p)
             pw = power(z[:2], p)
-            return ca.vertcat(rhs(z[:2], p), pw[supplied[0]] + pw[supplied[1]])
+            return ca.vertcat(rhs(z[:2], p), supplied_by({n: pw[FORCES.index(n)]
+                                                          for n in FORCES}))
 
         m = self.structure.grid.substeps
         dt = h / m
@@ -193,19 +230,18 @@ class LaunchNLP:
         durations = self._block("durations", 3)
         ns = self.n_states
         states = [self._block(f"X{k}", ns * (n + 1)) for k, n in enumerate(s.grid.intervals)]
-        slack = self._block("slack", len(SLACKS))
+        slack = self._block("slack", len(REQUIREMENTS))
         peak = self._block("peak", 1)
         w = ca.vertcat(design, durations, *states, slack, peak)
 
-        p_model = self.SYM.sym("p_model", len(PARAMETERS))
-        scale = self.SYM.sym("design_scale", len(free))
-        settings = self.SYM.sym("settings", len(SETTINGS))
-        st = {name: settings[i] for i, name in enumerate(SETTINGS)}
-        entries = [p_model[i] for i in range(len(PARAMETERS))]
+        p_all = self.SYM.sym("p", len(self.parameter_names))
+        named = {n: p_all[i] for i, n in enumerate(self.parameter_names)}
+        entries = [named[n] for n in PARAMETERS]
         for j, name in enumerate(free):
-            entries[PARAMETERS.index(name)] = scale[j] * design[j]
+            entries[PARAMETERS.index(name)] = named[f"scale.{name}"] * design[j]
         p_vec = ca.vertcat(*entries)
         p = Params(p_vec)
+        st = {n: named[n] for n in SETTINGS}
 
         x0 = start_position(p, s.fidelity)
         g, lbg, ubg = [], [], []
@@ -234,62 +270,49 @@ class LaunchNLP:
                 a = self.dynamics.rhs(segment.mode).map(n + 1)(xs[:2, :], ca.repmat(p_vec, 1,
                                                                                   n + 1))[1, :]
                 accelerations.append(ca.vec(a) / p.gravity)
-        # events as boundary constraints
-        equal(nodes[0][0, -1])
-        equal(nodes[1][0, -1] - p.release_position)
-        equal(nodes[2][1, -1])
-        # requirements, each with a non-negative slack under an exact penalty
+        # each phase ends at its event, a boundary constraint
+        for k, segment in enumerate(LAUNCH_SEQUENCE):
+            kind, target = launch_end(segment, p.release_position)
+            equal(nodes[k][STATE[kind], -1] - target)
         a_nodes = ca.vertcat(*accelerations)
         at_most(a_nodes - peak)
         at_most(-a_nodes - peak)
-        at_most(peak - slack[0] - st["max_acceleration"])
+
         v_release = -nodes[1][1, -1]
         if s.stall_from_mass:
             v_stall = stall_speed(p.uav_mass, p.gravity, p.air_density, p.reference_area,
                                   st["max_lift_coefficient"])
         else:
             v_stall = st["stall_speed"]
-        at_most(st["stall_margin"] * v_stall - v_release - slack[1])
         rail = x0 - nodes[2][0, -1]
-        at_most(rail - slack[2] - st["max_rail_length"])
-
         mass = moving_mass(p, LAUNCH_SEQUENCE[0].mode)
-        efficiency = mass * v_release**2 / 2 / nodes[1][2, -1] if ns == 3 else ca.DM.nan()
-        measures = {"rail_length": rail, "uav_mass": p.uav_mass, "cord_count": p.cord_count,
-                    "efficiency": efficiency, "peak_acceleration": peak}
-        sense = -1.0 if s.maximise else 1.0
-        slack_sum = scaled_slack(slack)
-        f = (st["objective_weight"] * sense * measures[s.objective] / st["objective_scale"]
-             + st["slack_weight"] * slack_sum)
+        efficiency = (efficiency_of(mass * v_release**2 / 2, nodes[1][2, -1]) if ns == 3
+                      else ca.DM.nan())
+        figures = {"rail_length": rail, "release_speed": v_release,
+                   "peak_acceleration_g": peak, "efficiency": efficiency, "stall_speed": v_stall,
+                   "start_position": x0, **{n: p_vec[i] for i, n in enumerate(PARAMETERS)}}
+        # requirements, each with a non-negative slack under an exact penalty; a
+        # positive `tighten` moves the limit inward (the optimiser's back-off)
+        for j, r in enumerate(REQUIREMENTS.values()):
+            at_most(st[f"tighten.{r.name}"] - r.margin(st, figures) - slack[j])
+
+        f = (st["objective_weight"] * self.objective.sense * self.objective.value(figures)
+             / st["objective_scale"] + st["slack_weight"] * scaled_violation(
+                 [slack[j] for j in range(len(REQUIREMENTS))]))
         if "cord_count" in free:  # +-1 asks for the fewest / most cords that can launch
             f += st["count_weight"] * design[free.index("cord_count")]
 
         # common subexpressions: RK4 stages share the forces; halves the build time
-        self.nlp = {"x": w, "p": ca.vertcat(p_model, scale, settings), "f": f,
-                    "g": ca.cse(ca.vertcat(*g))}
+        self.nlp = {"x": w, "p": p_all, "f": f, "g": ca.cse(ca.vertcat(*g))}
         # kept as DM: a numpy argument is converted anew at every solve
         self.lbg, self.ubg = ca.DM(lbg), ca.DM(ubg)
         highest = ca.mmax(ca.fabs(a_nodes))
-        figures = ca.vertcat(rail, v_release, highest, efficiency, v_stall, x0, p_vec)
-        self._figures = ca.Function("figures", [w, self.nlp["p"]], [figures])
+        out = ca.vertcat(rail, v_release, highest, efficiency, v_stall, x0, p_vec)
+        self._figures = ca.Function("figures", [w, p_all], [out])
 
     def _solver(self, warm: bool) -> ca.Function:
         if warm not in self._solvers:
-            opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-                    "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6,
-                    "ipopt.max_iter": 500, "ipopt.mu_strategy": "adaptive",
-                    # IPOPT relaxes the bounds by 1e-8; `solve` puts the answer back
-                    # inside them (cheaper than IPOPT's own final evaluation for it)
-                    "ipopt.honor_original_bounds": "no"}
-            if warm:
-                # a neighbour's solution is nearly optimal already: start the
-                # barrier parameter near its final value and decrease it
-                # monotonically (the adaptive rule, choosing it afresh, took 605
-                # iterations against 450 over the 36-point benchmark sweep)
-                opts.update({"ipopt.warm_start_init_point": "yes",
-                             "ipopt.warm_start_bound_push": 1e-9,
-                             "ipopt.warm_start_mult_bound_push": 1e-9,
-                             "ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-9})
+            opts = self.structure.ipopt.options(warm)
             self._solvers[warm] = ca.nlpsol("launch", "ipopt", self.nlp, opts)
         return self._solvers[warm]
 
@@ -312,26 +335,23 @@ class LaunchNLP:
         lbx[d] = [lower[n] / c for n, c in zip(self.structure.free, scale)]
         ubx[d] = [upper[n] / c for n, c in zip(self.structure.free, scale)]
         lbx[self._blocks["durations"]] = 1e-4
-        for k in range(3):
+        ns = self.n_states
+        for k, segment in enumerate(LAUNCH_SEQUENCE):
             blk = self._blocks[f"X{k}"]
-            ns = self.n_states
-            v = np.arange(blk.start + 1, blk.stop, ns)
-            ubx[v] = 0.0  # the trolley moves one way (toward launch) in every phase
-            if k == 0:
-                lbx[np.arange(blk.start, blk.stop, ns)] = 0.0   # x >= 0 in the stroke
-            if k == 1:
-                ubx[np.arange(blk.start, blk.stop, ns)] = 0.0   # x <= 0 in the run
+            for kind, sign in one_way(segment).items():
+                rows = np.arange(blk.start + STATE[kind], blk.stop, ns)
+                (lbx if sign > 0 else ubx)[rows] = 0.0
         lbx[self._blocks["slack"]] = 0.0
         lbx[self._blocks["peak"]] = 0.0
         lbx.setflags(write=False), ubx.setflags(write=False)  # shared between solves
         return Bounds(lbx, ubx, ca.DM(lbx), ca.DM(ubx))
 
-    def solve(self, parameters: np.ndarray, bounds, w0: np.ndarray,
-              lam: tuple[np.ndarray, np.ndarray] | None = None) -> Solution:
+    def solve(self, parameters: NlpParameters, bounds: Bounds, w0,
+              lam: tuple | None = None) -> Solution:
         """Solve from ``w0``; with multipliers ``lam`` it is a warm start."""
         solver = self._solver(warm=lam is not None)
-        args = {"x0": w0, "p": parameters, "lbx": bounds.lower_dm, "ubx": bounds.upper_dm,
-                "lbg": self.lbg, "ubg": self.ubg}
+        args = {"x0": w0, "p": parameters.dm(), "lbx": bounds.lower_dm,
+                "ubx": bounds.upper_dm, "lbg": self.lbg, "ubg": self.ubg}
         if lam is not None:
             args.update(lam_x0=lam[0], lam_g0=lam[1])
         t0 = time.perf_counter()
@@ -344,13 +364,18 @@ class LaunchNLP:
                         int(stats["iter_count"]), elapsed, parameters, self,
                         start=(out["x"], out["lam_x"], out["lam_g"]))
 
-    def figures(self, w: np.ndarray, parameters: np.ndarray) -> dict:
-        """Rail length, release speed, peak (g), efficiency, v_stall, x0 and parameters."""
-        out = np.asarray(self._figures(w, parameters)).ravel()
+    def figures(self, w: np.ndarray, parameters: NlpParameters) -> dict:
+        """The launch's figures at ``w`` (see `vocabulary`), with ``parameters`` (a vector).
+
+        ``peak_acceleration_g`` is the largest |a| on the nodes while the UAV
+        is aboard.
+        """
+        out = np.asarray(self._figures(w, parameters.dm())).ravel()
         names = ("rail_length", "release_speed", "peak_acceleration_g", "efficiency",
                  "stall_speed", "start_position")
         figures = dict(zip(names, map(float, out[:6])))
         figures["parameters"] = out[6:]
+        figures.update(zip(PARAMETERS, map(float, out[6:])))
         return figures
 
     def initial_guess(self, trajectory, p: np.ndarray, scale: np.ndarray) -> np.ndarray:
@@ -358,8 +383,8 @@ class LaunchNLP:
         w = np.zeros(self._size)
         w[self._blocks["design"]] = [p[PARAMETERS.index(n)] / c
                                      for n, c in zip(self.structure.free, scale)]
-        supplied = trajectory.work[:, [FORCES.index("cords"), FORCES.index("thrust")]].sum(1) \
-            if trajectory is not None else None
+        supplied = (supplied_by({n: trajectory.work[:, FORCES.index(n)] for n in FORCES})
+                    if trajectory is not None else None)
         durations = []
         for k, (segment, n) in enumerate(zip(LAUNCH_SEQUENCE, self.structure.grid.intervals)):
             rows = ([j for j, ph in enumerate(trajectory.phase) if ph == segment.phase]

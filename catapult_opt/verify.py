@@ -21,7 +21,7 @@ import numpy as np
 
 from .performance import Performance, evaluate
 from .problem import Problem
-from .simulate import Simulator, Trajectory
+from .simulation import Simulator, Trajectory
 
 #: NLP figure -> Performance attribute it is checked against
 COMPARED = {"rail_length": "rail_length", "release_speed": "release_speed",
@@ -72,7 +72,7 @@ def verify(problem: Problem, p: np.ndarray, nlp_figures: dict, simulator: Simula
         if not agreement[name] <= tolerance:
             problems.append(f"{name}: NLP {nlp_figures[name]:.6g}, simulation {sim:.6g} "
                             f"(relative difference {agreement[name]:.2e} > {tolerance:g})")
-    for name in perf.failing(problem.requirements, tolerance):
+    for name in perf.failing(tolerance):
         problems.append(f"requirement {name} fails in the simulation: margin "
                         f"{perf.margins[name]:.4g}")
     return Verification(not problems, perf, trajectory, agreement, problems)

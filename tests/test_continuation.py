@@ -9,7 +9,7 @@ import pytest
 import catapult_opt
 from catapult_opt.continuation import _weights, positions_on_line, predicted
 from catapult_opt.optimiser import Optimiser
-from catapult_opt.sweep import sweep
+from catapult_opt.sweeps import sweep
 
 # warm and cold solves converge to the same KKT point within IPOPT's tolerance
 # (1e-8, scaled): 1e-6 relative on the objective, as in test_sweep

@@ -330,7 +330,7 @@ def test_optimising_with_fidelity_full_is_verified(optimiser, name):
 
 
 def test_compare_puts_the_paper_beside_the_full_model(paper_run, optimiser):
-    from catapult_opt.compare import compare, comparison_report
+    from catapult_opt.comparison import compare, comparison_report
 
     result = compare(catapult_opt.load_problem("paper_vs_full"), optimiser, breakdown=False)
     # the paper column is the paper's example itself (same inputs, sea-level ISA density),

@@ -12,10 +12,12 @@ from catapult_opt.cli import main
 from catapult_opt.dynamics import parameter_values
 from catapult_opt.performance import evaluate
 from catapult_opt.problem import from_dict, resolve
-from catapult_opt.simulate import Simulator
+from catapult_opt.settings import SimulationSettings
+from catapult_opt.simulation import Simulator
 
 BASE = yaml.safe_load(resolve("paper_example").read_text())
-SIMULATOR = Simulator(max_time=5.0)  # the audit is to release; 5 s bounds the oscillation
+# the audit is to release; 5 s bounds the oscillation
+SIMULATOR = Simulator(settings=SimulationSettings(max_time=5.0))
 
 
 def ranged(lo, hi):

@@ -9,7 +9,8 @@ from scipy.integrate import solve_ivp
 from catapult_opt.cords import CordCurve, CordModel, shipped_cord
 from catapult_opt.dynamics import parameter_values
 from catapult_opt.hardware import Catapult, CordSet, Environment, Launcher, Uav
-from catapult_opt.simulate import Simulator
+from catapult_opt.settings import SimulationSettings
+from catapult_opt.simulation import Simulator
 
 
 def paper_eq32(launcher):
@@ -71,7 +72,7 @@ def lossless(curve_model, count=20, stretch=0.8, release=-0.6737):
 def test_lossless_launch_conserves_energy():
     model = shipped_cord("paper-d30")
     launcher = lossless(model)
-    tr = Simulator(max_time=0.6).run(parameter_values(launcher))
+    tr = Simulator(settings=SimulationSettings(max_time=0.6)).run(parameter_values(launcher))
     at_1 = tr.event("position (1)")
     kinetic = (175.0 + 20.0) * at_1["v"] ** 2 / 2
     stored = 20 * model.unloading.work(4.0)   # the cords' work from 4 m to 0
@@ -82,7 +83,7 @@ def test_linear_cord_is_a_spring_mass_system():
     k = 1500.0  # N/m per cord, both branches
     linear = CordModel("linear", CordCurve(k, 0.0, 0.0), CordCurve(k, 0.0, 0.0), 5.0, 5.5)
     launcher = lossless(linear)
-    tr = Simulator(max_time=1.5).run(parameter_values(launcher))
+    tr = Simulator(settings=SimulationSettings(max_time=1.5)).run(parameter_values(launcher))
     # the trolley sees n k / 4 per metre (x1 = x/2 and S = Fe/2)
     stiffness, x0 = 20 * k / 4, 8.0
     omega = math.sqrt(stiffness / 195.0)

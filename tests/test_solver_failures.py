@@ -6,7 +6,6 @@ import yaml
 
 import catapult_opt
 from catapult_opt.cli import main
-from catapult_opt.dynamics import PARAMETERS
 from catapult_opt.optimiser import Optimiser
 from catapult_opt.problem import from_dict
 from catapult_opt.report import optimisation_report
@@ -41,7 +40,7 @@ def test_a_count_whose_solve_fails_is_reported_with_its_status(monkeypatch):
         lo, hi = bounds.lower, bounds.upper
         j = self.structure.free.index("cord_count")
         k = self._blocks["design"].start + j
-        count = lo[k] * parameters[len(PARAMETERS) + j]   # design scale after the model's
+        count = lo[k] * parameters["scale.cord_count"]
         if lo[k] == hi[k] and round(count) == 18:
             calls["n"] += 1
             return dataclasses.replace(sol, success=False, status="Maximum_Iterations_Exceeded")

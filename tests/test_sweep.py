@@ -12,11 +12,13 @@ import pytest
 
 import catapult_opt
 from catapult_opt.cli import main
-from catapult_opt.grid import GridError, axis, parse_vary, serpentine
+from catapult_opt.errors import GridError
 from catapult_opt.optimiser import Optimiser
 from catapult_opt.progress import Progress
-from catapult_opt.sweep import PointSolver, read_csv, sweep
+from catapult_opt.sweep_grid import axis, parse_vary, serpentine
 from catapult_opt.sweep_plots import label, sweep_figures
+from catapult_opt.sweep_table import read_csv
+from catapult_opt.sweeps import PointSolver, sweep
 
 # Warm and cold IPOPT solves of one NLP converge to the same KKT point within
 # IPOPT's tolerance (1e-8, scaled); 1e-6 relative on the objective leaves room

@@ -14,13 +14,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .errors import GridError
 from .schema import SCHEMA, Number, Section, _did_you_mean, walk
 
 RANGE_FORM = "PATH=START:STOP:COUNT (COUNT values from START to STOP) or PATH=V1,V2,..."
-
-
-class GridError(ValueError):
-    """A sweep axis that cannot be used; the message names the key."""
 
 
 @dataclass(frozen=True)

@@ -25,6 +25,7 @@ from .phases import (
     after_position_event,
     after_turning_point,
 )
+from .settings import SimulationSettings
 
 
 @dataclass
@@ -84,19 +85,18 @@ class Simulator:
     Parameters
     ----------
     fidelity : str
-        Model fidelity, see `dynamics.FIDELITIES`.
-    step : float
-        Output grid spacing in s (also the bracket width for events).
-    tolerance : float
-        Relative and absolute tolerance of CVODES.
-    max_time : float
-        Simulated time in s after which a launch that has not come to rest fails.
+        Model fidelity, see `dynamics.fidelity_name`.
+    settings : SimulationSettings
+        Output step (also the bracket width for events), CVODES tolerance and
+        the simulated time after which a launch that has not come to rest fails.
     """
 
-    def __init__(self, fidelity: str = "paper", step: float = 2e-3,
-                 tolerance: float = 1e-10, max_time: float = 60.0):
+    def __init__(self, fidelity: str = "paper", settings: SimulationSettings | None = None):
+        settings = settings or SimulationSettings()
         self.dynamics = Dynamics(fidelity)
-        self.step, self.tolerance, self.max_time = step, tolerance, max_time
+        self.settings = settings
+        self.step, self.tolerance, self.max_time = (settings.step, settings.tolerance,
+                                                    settings.max_time)
         self.samples_per_chunk = 50
         self._integrators: dict = {}
 

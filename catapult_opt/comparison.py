@@ -23,10 +23,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .dynamics import CORRECTIONS, corrections_of
+from .errors import ProblemError
 from .optimiser import Optimiser
 from .performance import Performance, simulate
-from .problem import FULL_ONLY, Problem, ProblemError
+from .problem import FULL_ONLY, Problem
 from .progress import Progress
+from .vocabulary import required_release_speed
 
 #: the acceleration limit, in g, that stands for "no limit" in the mass search
 NO_ACCELERATION_LIMIT = 1000.0
@@ -126,7 +128,8 @@ def compare(problem: Problem, optimiser: Optimiser | None = None,
     optimiser = optimiser or Optimiser()
     on = corrections_of(problem.fidelity)
     base = paper_problem(problem)
-    speed = problem.requirements.stall_margin * problem.launcher.stall_speed()
+    speed = required_release_speed(problem.requirements.stall_margin,
+                                   problem.launcher.stall_speed())
 
     chosen = [c for c in CORRECTIONS if c in on] if breakdown else []
     progress = Progress(2 + 2 * len(chosen), label="compare", unit="variants")

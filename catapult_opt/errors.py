@@ -1,0 +1,28 @@
+"""The errors catapult_opt raises for input it cannot use, all in one place.
+
+Each carries a message that names the file, key, column or argument at
+fault and what was expected; the command line prints it and exits with 2.
+"""
+
+from __future__ import annotations
+
+
+class ProblemError(Exception):
+    """A problem file that cannot be used; ``errors`` lists each fault."""
+
+    def __init__(self, source: str, errors: list[str]):
+        self.source, self.errors = source, errors
+        super().__init__(f"{source}: " + ("\n  " if len(errors) > 1 else "")
+                         + "\n  ".join(errors))
+
+
+class GridError(ValueError):
+    """A sweep axis that cannot be used; the message names the key."""
+
+
+class SweepError(ValueError):
+    """A sweep that cannot run as asked (its CSV belongs to another sweep, ...)."""
+
+
+class UsageError(Exception):
+    """Bad command-line input."""

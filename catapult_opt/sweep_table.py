@@ -1,0 +1,230 @@
+"""The table of a sweep: its columns and units, its CSV, and matching a CSV to a grid.
+
+One row per grid point: ``point`` (its place in the serpentine order), the
+swept paths, then `COLUMN_UNITS`.  Floats are written with ``repr`` so that
+they read back exactly; every row carries the fingerprint (`digest`) of the
+problem and task, so that a CSV is resumed only by the sweep that wrote it.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import SweepError
+from .files import write_atomic, write_json
+from .problem import Problem
+from .sweep_grid import Axis
+from .vocabulary import DESIGN_VARIABLES, FIGURES, REQUIREMENTS
+
+TASKS = ("optimise", "simulate")
+#: every column after the swept paths, with its unit
+COLUMN_UNITS = {
+    "status": "-", "verified": "-", "objective": "-",
+    **{name: unit for name, (unit, _) in FIGURES.items()},
+    **{f"margin.{r.name}": r.unit for r in REQUIREMENTS.values()},
+    **{f"design.{v.parameter}": v.unit for v in DESIGN_VARIABLES.values()},
+    "solves": "-", "iterations": "-", "solve_time": "s", "time": "s", "start": "-",
+    "message": "-", "problem_digest": "-",
+}
+COLUMN_LABELS = {
+    **{name: label for name, (_, label) in FIGURES.items()},
+    **{f"margin.{r.name}": f"{r.label} margin" for r in REQUIREMENTS.values()},
+    **{f"design.{v.parameter}": v.label for v in DESIGN_VARIABLES.values()},
+    "iterations": "IPOPT iterations", "solve_time": "IPOPT time", "time": "wall time per point",
+}
+_INTS = {f"design.{v.parameter}" for v in DESIGN_VARIABLES.values() if v.integer} | {
+    "solves", "iterations", "point"}
+_BOOLS = {"verified"}
+_TEXT = {"status", "start", "message", "problem_digest"}
+#: statuses of a point that finished without an answer the user can trust
+TROUBLE = ("failed", "unverified")
+
+
+@dataclass(frozen=True)
+class SweepSettings:
+    """How a sweep runs.
+
+    Attributes
+    ----------
+    task : str
+        ``"optimise"`` (each point a verified optimum) or ``"simulate"``.
+    workers : int
+        Processes; 1 solves in this process.
+    """
+
+    task: str = "optimise"
+    workers: int = 1
+
+
+@dataclass
+class SweepResult:
+    """The table of a sweep: one row per grid point, in the order solved.
+
+    Attributes
+    ----------
+    problem : Problem
+        The base problem.
+    axes : list of Axis
+        The swept keys and their values.
+    settings : SweepSettings
+        Task and workers.
+    rows : list of dict
+        One per point: ``point`` (its place in the serpentine order), the swept
+        paths, then the columns of `COLUMN_UNITS`.
+    wall_time : float
+        Seconds the sweep took in this run (resumed points excluded).
+    resumed : int
+        Points read back from the CSV rather than solved in this run.
+    solved : list of int
+        The points solved in this run, in the order they finished.
+    """
+
+    problem: Problem
+    axes: list[Axis]
+    settings: SweepSettings
+    rows: list[dict]
+    wall_time: float = 0.0
+    resumed: int = 0
+    solved: list[int] = field(default_factory=list)
+
+    @property
+    def columns(self) -> list[str]:
+        """The CSV columns: ``point``, the swept paths, then `COLUMN_UNITS`."""
+        return columns_of(self.axes)
+
+    @property
+    def objective(self) -> str | None:
+        """The objective as written (``"maximise uav.mass"``), for task optimise."""
+        o = self.problem.optimisation
+        return o.objective.text if o is not None and self.settings.task == "optimise" else None
+
+    def unit(self, column: str) -> str:
+        """The unit of a column (a swept path's from the schema)."""
+        for a in self.axes:
+            if a.path == column:
+                return a.unit
+        if column == "objective" and self.objective:
+            return self.problem.optimisation.objective.unit
+        return COLUMN_UNITS.get(column, "-")
+
+    def column(self, name: str) -> list:
+        """One column's values, in row order."""
+        return [row.get(name) for row in self.rows]
+
+    def count(self, status: str) -> int:
+        """How many points have this status."""
+        return sum(row["status"] == status for row in self.rows)
+
+    @property
+    def ok(self) -> bool:
+        """No point failed or went unverified, and at least one was verified."""
+        return (any(row["verified"] for row in self.rows)
+                and not any(row["status"] in TROUBLE for row in self.rows))
+
+    def to_csv(self) -> str:
+        """The table as CSV text (floats as repr, so they read back exactly)."""
+        return rows_to_csv(self.rows, self.columns)
+
+    def write_csv(self, path: str | Path) -> None:
+        write_atomic(path, self.to_csv())
+
+    def to_dict(self) -> dict:
+        """Plain data for JSON: the grid, each column's unit and the rows."""
+        return {"problem": self.problem.name, "task": self.settings.task,
+                "objective": self.objective,
+                "vary": {a.path: {"unit": a.unit, "values": list(a.values)} for a in self.axes},
+                "units": {c: self.unit(c) for c in self.columns},
+                "wall_time": self.wall_time, "resumed": self.resumed, "rows": self.rows}
+
+    def write_json(self, path: str | Path) -> None:
+        write_json(path, self.to_dict())
+
+
+def columns_of(axes: list[Axis]) -> list[str]:
+    """The CSV columns of a sweep over ``axes``."""
+    return ["point", *(a.path for a in axes), *COLUMN_UNITS]
+
+
+def rows_to_csv(rows: list[dict], columns: list[str]) -> str:
+    """CSV text of ``rows``; None and non-finite numbers become empty cells."""
+    out = io.StringIO()
+    writer = csv.DictWriter(out, columns, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: ("" if v is None or (isinstance(v, float) and not math.isfinite(v))
+                             else v) for k, v in row.items()})
+    return out.getvalue()
+
+
+def read_csv(path: str | Path, axes: list[Axis]) -> list[dict]:
+    """Rows of a sweep CSV written by `sweep`, with their types restored."""
+    with open(path, encoding="utf-8", newline="") as f:
+        reader = csv.DictReader(f)
+        missing = [c for c in columns_of(axes) if c not in (reader.fieldnames or [])]
+        if missing:
+            raise SweepError(f"{path}: not the CSV of this sweep (no column "
+                             f"{', '.join(missing)})")
+        integer = {a.path for a in axes if all(isinstance(v, int) for v in a.values)}
+        rows = []
+        for raw in reader:
+            row = {}
+            for key, text in raw.items():
+                if key in _TEXT:
+                    row[key] = text
+                elif text == "":
+                    row[key] = None
+                elif key in _BOOLS:
+                    row[key] = text == "True"
+                elif key in _INTS or key in integer:
+                    row[key] = int(float(text))
+                else:
+                    row[key] = float(text)
+            rows.append(row)
+    return rows
+
+
+def digest(problem: Problem, task: str) -> str:
+    """A short fingerprint of the problem (its sweep section and name aside) and task."""
+    doc = {k: v for k, v in problem.document.items() if k not in ("sweep", "name")}
+    text = json.dumps(doc, sort_keys=True, default=str) + task
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+# -- one point ------------------------------------------------------------------
+def finished_rows(rows: list[dict], axes: list[Axis], points: list[dict], tag: str,
+              path) -> dict[int, dict]:
+    """The rows of a CSV matched to the points of this grid."""
+    index = {tuple(float(p[a.path]) for a in axes): i for i, p in enumerate(points)}
+    done = {}
+    for row in rows:
+        if row["problem_digest"] != tag:
+            raise SweepError(f"{path}: written for another problem or task (digest "
+                             f"{row['problem_digest']}, this sweep's is {tag}); refusing to "
+                             "resume from it")
+        key = tuple(float(row[a.path]) for a in axes)
+        if key not in index:
+            at = ", ".join(f"{a.path} = {row[a.path]!r}" for a in axes)
+            raise SweepError(f"{path}: the point {at} is not on this sweep's grid; "
+                             "the CSV belongs to another sweep")
+        row["point"] = index[key]
+        done[index[key]] = row
+    return done
+
+
+def figure_columns(perf) -> dict:
+    """The figure and margin columns of a row, from a simulated launch's performance."""
+    return {"rail_length": perf.rail_length, "release_speed": perf.release_speed,
+            "required_release_speed": perf.required_release_speed,
+            "peak_acceleration_g": perf.peak_acceleration_g,
+            **{f"margin.{name}": perf.margins.get(name) for name in REQUIREMENTS}}
+
+
+def design_columns(design: dict) -> dict:
+    """The design columns of a row, from a design dict (`vocabulary.design_of`)."""
+    return {f"design.{k}": v for k, v in design.items()}
