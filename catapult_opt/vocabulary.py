@@ -119,6 +119,7 @@ DESIGN_VARIABLES: dict[str, DesignVariable] = {v.path: v for v in (
     DesignVariable("catapult.elevation", "elevation", "rail elevation alpha", ".3f",
                    to_si=degrees_to_radians, from_si=radians_to_degrees),
     DesignVariable("cords.free_length", "free_length", "cord free length b0", ".4f"),
+    DesignVariable("catapult.pulley_offset", "pulley_offset", "pulley offset d", ".4f"),
 )}
 #: design-dict key (the parameter) -> design variable
 BY_PARAMETER = {v.parameter: v for v in DESIGN_VARIABLES.values()}
