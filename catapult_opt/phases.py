@@ -61,12 +61,20 @@ def launch_end(segment: Segment, release_position) -> tuple[str, object]:
 
 
 def one_way(segment: Segment) -> dict[str, int]:
-    """The signs position and velocity keep throughout a segment: ``{"x": +-1, "v": +-1}``.
+    """The signs a launch phase's nodes must keep: ``{"v": +-1}`` and, where needed, ``"x"``.
 
-    Within one mode the trolley stays on its side of position (1) and moves
-    one way; the transcription makes these bounds on its nodes.
+    Within one mode the trolley moves one way and stays on its side of
+    position (1).  A phase that ends at a position event (the power stroke at
+    position (1), the inertial run at release) is bounded to its side, so
+    that no node strays past the event into the next mode; braking, which
+    starts past the release position and ends at a turning point, stays on
+    its side by its one-way motion alone, and a bound there would only be
+    one more the solver must keep (it cost a warm solve an iteration).
     """
-    return {"x": segment.mode.side, "v": segment.mode.direction}
+    signs = {"v": segment.mode.direction}
+    if launch_end(segment, 0.0)[0] == "x":
+        signs["x"] = segment.mode.side
+    return signs
 
 
 #: state index of each event kind
