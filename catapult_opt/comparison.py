@@ -129,7 +129,8 @@ def compare(problem: Problem, optimiser: Optimiser | None = None,
     on = corrections_of(problem.fidelity)
     base = paper_problem(problem)
     speed = required_release_speed(problem.requirements.stall_margin,
-                                   problem.launcher.stall_speed())
+                                   problem.launcher.stall_speed(),
+                                   problem.launcher.environment.headwind)
 
     chosen = [c for c in CORRECTIONS if c in on] if breakdown else []
     progress = Progress(2 + 2 * len(chosen), label="compare", unit="variants")

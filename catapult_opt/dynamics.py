@@ -74,6 +74,8 @@ PARAMETERS = (
     "pulley_offset",     # d, m
     "gravity",           # g, m/s^2
     "release_position",  # x at release, m
+    "force_scale",       # -, multiplies every cord's force (temperature, ageing, scatter)
+    "headwind",          # m/s along the launch (negative: a tailwind); the air's speed is +x
     # used by fidelity full only (zero leaves the paper's model unchanged)
     "pre_stretch",       # e_pre, cords' elongation at position (1), fraction of b0
     "thrust_decay",      # 1/v_S, s/m; 0: constant thrust
@@ -169,6 +171,7 @@ def parameter_values(launcher: Launcher) -> np.ndarray:
         "reference_area": u.reference_area, "air_density": e.air_density,
         "pulley_offset": c.pulley_offset, "gravity": e.gravity,
         "release_position": c.release_position,
+        "force_scale": k.force_scale, "headwind": e.headwind,
         "pre_stretch": k.pre_stretch,
         "thrust_decay": 0.0 if u.thrust_zero_speed is None else 1.0 / u.thrust_zero_speed,
         # a pulley of inertia I whose rim runs at speed w stores I/R^2 w^2 / 2:
@@ -262,12 +265,12 @@ def cord_force(x, p: Params, mode: Mode, fidelity: str):
     """
     prefix = "load" if mode.branch(fidelity) == "loading" else "unload"
     a1, a2, a3 = (getattr(p, f"{prefix}_a{i}") for i in (1, 2, 3))
-    # a cord of free length b0 at elongation e is at the strain of the measured
-    # cord (reference length L) at e L / b0: its curve is the measured one scaled
-    k = p.reference_length / p.free_length
 
     def curve(e):
-        return p.cord_count * (a1 * k * e + a2 * k**2 * e**2 + a3 * k**3 * e**3)
+        # a cord of free length b0 at elongation e is at the strain of the measured
+        # cord (reference length L) at e L / b0: its curve is the measured one scaled
+        m = e * (p.reference_length / p.free_length)
+        return p.force_scale * p.cord_count * (m * (a1 + m * (a2 + m * a3)))
 
     if not (_on(fidelity, "rope_geometry") or _on(fidelity, "mirror")):
         return curve(x / 2)  # the paper, eq. (12) and (35), as printed
@@ -288,7 +291,10 @@ def forces(x, v, p: Params, mode: Mode, fidelity: str) -> dict:
     r = ca.sqrt(x**2 + p.pulley_offset**2)
     fe = cord_force(x, p, mode, fidelity)
     mass = moving_mass(p, mode)
-    dynamic_pressure_area = p.air_density * p.reference_area * v**2 / 2
+    # the air's velocity relative to the UAV, along +x: the headwind blows toward +x, so
+    # a launch (v < 0) meets it at w - v = w + |v|, the airspeed along the launch
+    air = p.headwind - v
+    half_rho_area = p.air_density * p.reference_area / 2
     aboard = 1.0 if mode.aboard else 0.0
     if _on(fidelity, "rope_friction"):
         # the normal component S sin(beta) = S d / r presses the trolley on the
@@ -299,7 +305,7 @@ def forces(x, v, p: Params, mode: Mode, fidelity: str) -> dict:
         rope_friction = -p.friction * p.pulley_offset / (2 * r) * fe
     thrust = p.thrust
     if _on(fidelity, "thrust_decay"):
-        thrust = p.thrust * (1 - s * v * p.thrust_decay)  # eq. (20), s v = |v|
+        thrust = p.thrust * (1 - air * p.thrust_decay)  # eq. (20), on the airspeed
     return {
         # S = Fe/2 along the rope, its rail component S cos(beta), eq. (24), (32)
         "cords": -mode.side * x / (2 * r) * fe,
@@ -308,8 +314,10 @@ def forces(x, v, p: Params, mode: Mode, fidelity: str) -> dict:
         "gravity": mass * p.gravity * ca.sin(p.elevation),
         "rail_friction": -s * p.friction * mass * p.gravity * ca.cos(p.elevation),
         # lift unloads the rail, so it lowers the friction force
-        "lift_friction": aboard * s * p.friction * p.lift_coefficient * dynamic_pressure_area,
-        "drag": -aboard * s * p.drag_coefficient * dynamic_pressure_area,
+        "lift_friction": aboard * s * p.friction * p.lift_coefficient * half_rho_area * air**2,
+        # along the relative air velocity: rho A Cx (w - v) |w - v| / 2 (against the
+        # launch once the UAV outruns a tailwind)
+        "drag": aboard * p.drag_coefficient * half_rho_area * air * ca.fabs(air),
         "brake": -(1.0 - aboard) * s * p.friction * p.brake_force,
     }
 

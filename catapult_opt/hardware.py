@@ -106,6 +106,9 @@ class CordSet:
         kg, all the cords together (fidelity full, correction effective_mass).
     pre_stretch : float
         Elongation at position (1) as a fraction of b0 (correction rope_geometry).
+    force_scale : float
+        Multiplies every cord's force, loading and unloading (temperature,
+        ageing, batch scatter).
     """
 
     count: int
@@ -114,6 +117,7 @@ class CordSet:
     model: CordModel
     mass: float = 0.0
     pre_stretch: float = 0.0
+    force_scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -130,12 +134,16 @@ class Environment:
         m above sea level when the density came from the ISA troposphere.
     temperature_offset : float
         K, ISA + dT, with ``altitude``.
+    headwind : float
+        m/s along the launch direction (negative: a tailwind); the release-speed
+        requirement is on the airspeed, ground speed plus headwind.
     """
 
     air_density: float = 1.225
     gravity: float = 9.81
     altitude: float | None = None
     temperature_offset: float = 0.0
+    headwind: float = 0.0
 
 
 @dataclass(frozen=True)

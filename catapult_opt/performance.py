@@ -44,6 +44,9 @@ class Performance:
     limits : dict
         Each requirement's limit in its unit (g, m/s, m): what a margin is
         relative to.
+    headwind : float
+        m/s along the launch (negative: tailwind); the release airspeed is
+        ``release_speed + headwind``.
     """
 
     release_time: float
@@ -59,6 +62,7 @@ class Performance:
     margins: dict
     failure: str | None
     limits: dict
+    headwind: float = 0.0
 
     @property
     def feasible(self) -> bool:
@@ -79,7 +83,7 @@ class Performance:
         return {"rail_length": self.rail_length, "release_speed": self.release_speed,
                 "peak_acceleration_g": self.peak_acceleration_g,
                 "efficiency": self.energy.efficiency if self.energy else float("nan"),
-                "stall_speed": self.stall_speed}
+                "stall_speed": self.stall_speed, "headwind": self.headwind}
 
     def to_dict(self) -> dict:
         """Plain data for JSON."""
@@ -91,6 +95,8 @@ class Performance:
             "rail_length": self.rail_length,
             "rest": {"time": self.rest_time, "position": self.rest_position},
             "stall_speed": self.stall_speed,
+            "headwind": self.headwind,
+            "required_release_speed": self.required_release_speed,
             "margins": dict(self.margins),
             "requirements_met": self.feasible,
             "failure": self.failure,
@@ -133,7 +139,7 @@ def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Perform
         farthest_position=farthest, rail_length=rail,
         rest_time=rest["t"] if rest else nan, rest_position=rest["x"] if rest else nan,
         energy=energy, stall_speed=stall, margins=margins, failure=trajectory.failure,
-        limits=limits)
+        limits=limits, headwind=float(Params(p).headwind))
 
 
 def simulator_for(problem: Problem) -> Simulator:

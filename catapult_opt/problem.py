@@ -249,7 +249,7 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
         Uav(**uav),
         Catapult(**cat),
         CordSet(int(cords["count"]), cords["free_length"], cords["stretch"], model,
-                cords["mass"], cords["pre_stretch"]),
+                cords["mass"], cords["pre_stretch"], cords["force_scale"]),
         Environment(**env),
     )
     return Problem(v["name"], fidelity, launcher, Requirements(**v["requirements"]),

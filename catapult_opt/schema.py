@@ -253,6 +253,10 @@ SCHEMA = Section("A problem file.", {
         "mass": Number("kg", "All the cords together (fidelity full); a cord fixed at one "
                        "end counts a third at the slider's speed.", low=0.0, default=0.0,
                        required=False),
+        "force_scale": Number("-", "Multiplies every cord's force, loading and unloading: "
+                              "temperature (stiffer when cold), ageing (softer), batch "
+                              "scatter; 1 is the cord as measured.", low=0.0, high=5.0,
+                              low_open=True, default=1.0, required=False),
         "pre_stretch": Number("-", "Elongation at position (1), fraction of b0 (fidelity "
                               "full, rope_geometry); >= 0, so the rope is never slack, "
                               "and below cords.stretch.", low=0.0, default=0.0,
@@ -268,6 +272,11 @@ SCHEMA = Section("A problem file.", {
                                      default=0.0, required=False),
         "gravity": Number("m/s^2", "Gravitational acceleration g.", **POSITIVE, default=9.81,
                           required=False),
+        "headwind": Number("m/s", "Wind along the launch direction, against the launch "
+                           "(negative: a tailwind). The release speed is required of the "
+                           "airspeed, ground speed + headwind; drag, lift and the thrust's "
+                           "decay act on the airspeed.", low=-20.0, high=20.0, default=0.0,
+                           required=False),
     }, required=False),
     "requirements": Section("What a launch must achieve.", {
         "max_acceleration": Number("g", "Limit on the acceleration while the UAV is aboard.",

@@ -193,9 +193,13 @@ OBJECTIVES: dict[str, Objective] = {o.text: o for o in (
 
 
 # -- requirements -----------------------------------------------------------------------
-def required_release_speed(stall_margin, stall_speed):
-    """The release speed a launch must reach, m/s: stall_margin x v_stall."""
-    return stall_margin * stall_speed
+def required_release_speed(stall_margin, stall_speed, headwind=0.0):
+    """The ground speed a launch must reach at release, m/s.
+
+    The requirement is on the airspeed, stall_margin x v_stall; a headwind
+    (m/s along the launch, negative for a tailwind) supplies part of it.
+    """
+    return stall_margin * stall_speed - headwind
 
 
 @dataclass(frozen=True)
@@ -236,7 +240,8 @@ class Requirement:
         None when the requirement is not set (no rail limit).
         """
         if self.name == "release_speed":
-            return required_release_speed(settings["stall_margin"], figures["stall_speed"])
+            return required_release_speed(settings["stall_margin"], figures["stall_speed"],
+                                          figures["headwind"])
         return settings[self.setting]
 
     def margin(self, settings: Mapping, figures: Mapping):
@@ -249,8 +254,9 @@ class Requirement:
     def condition(self, settings: Mapping, figures: Mapping, limit: float) -> str:
         """The requirement in words with its limit, ``"peak acceleration <= 10 g"``."""
         if self.name == "release_speed":
-            return (f"release speed >= {settings['stall_margin']:g} x "
-                    f"{figures['stall_speed']:.3f} m/s")
+            wind = figures.get("headwind", 0.0)
+            text = f"release speed >= {settings['stall_margin']:g} x {figures['stall_speed']:.3f}"
+            return text + (f" - {wind:g} (wind) m/s" if wind else " m/s")
         return f"{self.label} {'>=' if self.at_least else '<='} {limit:g} {self.unit}"
 
     def reading(self, figures: Mapping, limit: float) -> str:
@@ -267,9 +273,11 @@ class Requirement:
             return (f"peak acceleration {value:.2f} g exceeds the {limit:g} g limit by "
                     f"{-margin:.2f} g")
         if self.name == "release_speed":
+            wind = figures.get("headwind", 0.0)
             return (f"release speed {value:.2f} m/s is {-margin:.2f} m/s short of the "
                     f"{limit:.2f} m/s needed ({settings['stall_margin']:g} x v_stall "
-                    f"{figures['stall_speed']:.2f} m/s)")
+                    f"{figures['stall_speed']:.2f} m/s"
+                    + (f" less a headwind of {wind:g} m/s)" if wind else ")"))
         return (f"the rail needed, {value:.3f} m, is {-margin:.3f} m longer than the "
                 f"{limit:g} m allowed")
 
