@@ -21,10 +21,11 @@ from .dynamics import parameter_values
 from .errors import ProblemError
 from .performance import simulator_for
 from .problem import Problem
+from .scenarios import problems as scenario_problems
 from .settings import SearchSettings, ShootingGrid
 from .simulation import Simulator
-from .transcription import NO_LIMIT, LaunchNLP, NlpParameters, Solution, Structure
-from .verify import Verification, verify
+from .transcription import NO_LIMIT, LaunchNLP, NlpParameters, Solution, Structure, suffix
+from .verify import Verification, verify_scenarios
 from .vocabulary import BY_PARAMETER, DESIGN_VARIABLES, REQUIREMENTS, design_of
 
 _NLPS: dict[Structure, LaunchNLP] = {}
@@ -168,6 +169,9 @@ class OptimisationResult:
             "feasible_counts": {str(k): v for k, v in self.feasible_counts.items()},
             "failed_counts": {str(k): v for k, v in self.failed_counts.items()},
             "verified": self.verified.to_dict() if self.verified else None,
+            "binding": [{"scenario": case, "requirement": req, "margin": margin}
+                        for case, req, margin in self.verified.binding(o.verify_tolerance)]
+            if self.verified else [],
             "solver": self.solver, "diagnosis": self.diagnosis,
         }
 
@@ -180,6 +184,8 @@ class SearchContext:
     ----------
     problem : Problem
         The problem being optimised.
+    cases : list of (str, Problem)
+        Its scenarios, the nominal one (the problem itself) first.
     space : DesignSpace
         Its free parameters, bounds and scales.
     nlp : LaunchNLP
@@ -195,6 +201,7 @@ class SearchContext:
     """
 
     problem: Problem
+    cases: list
     space: DesignSpace
     nlp: LaunchNLP
     parameters: NlpParameters
@@ -214,9 +221,9 @@ class SearchContext:
         return self.nlp.bounds(*space.fixing("cord_count", count), space.scale)
 
     def verify(self, sol: Solution) -> Verification:
-        """Re-simulate a solution's design against its figures."""
-        return verify(self.problem, sol.figures["parameters"], sol.figures, self.simulator,
-                      self.settings.verify_tolerance)
+        """Re-simulate a solution's design in every scenario against its figures."""
+        return verify_scenarios(self.cases, sol.figures, self.simulator,
+                                self.settings.verify_tolerance)
 
 
 class Optimiser:
@@ -238,7 +245,7 @@ class Optimiser:
     @staticmethod
     def _settings(problem: Problem, search: SearchSettings, objective_scale: float,
                   weight: float) -> dict:
-        """The NLP's settings by name: the requirements and the objective's weighting."""
+        """The NLP's settings by name: a scenario's requirements, the objective's weighting."""
         uav = problem.launcher.uav
         req = asdict(problem.requirements)
         req["max_rail_length"] = req["max_rail_length"] or NO_LIMIT
@@ -359,7 +366,8 @@ class Optimiser:
                                                 "optimise.objective and optimise.variables"])
         settings = o.search
         space = DesignSpace.of(problem)
-        p0 = parameter_values(problem.launcher)
+        cases = scenario_problems(problem)
+        p0 = [parameter_values(case.launcher) for _, case in cases]
         simulator = self.simulator(problem)
         grid = o.grid
         if warm is not None and warm.search is not None:
@@ -368,7 +376,8 @@ class Optimiser:
         build_time, refinements = 0.0, 0
         while True:
             structure = Structure(problem.fidelity, space.free, o.objective.text,
-                                  problem.launcher.uav.stall_speed is None, grid, settings.ipopt)
+                                  problem.launcher.uav.stall_speed is None, grid, settings.ipopt,
+                                  len(cases), o.worst)
             if warm is not None and (warm.search is None or warm.search.structure != structure):
                 warm = None
             built = structure not in _NLPS
@@ -378,18 +387,19 @@ class Optimiser:
             if warm is not None:
                 scale = warm.search.objective_scale
             else:
-                probe = nlp.parameters(p0, space.scale, self._settings(problem, settings, 1.0, 1.0))
-                scale = max(abs(o.objective.value(nlp.figures(cold.w0(), probe))), 1e-3)
-            parameters = nlp.parameters(p0, space.scale,
-                                        self._settings(problem, settings, scale, 1.0))
-            ctx = SearchContext(problem, space, nlp, parameters, cold, simulator, settings)
+                probe = nlp.parameters(p0, space.scale, [self._settings(c, settings, 1.0, 1.0)
+                                                          for _, c in cases])
+                scale = max(abs(o.value(nlp.figures(cold.w0(), probe))), 1e-3)
+            parameters = nlp.parameters(p0, space.scale, [self._settings(c, settings, scale, 1.0)
+                                                          for _, c in cases])
+            ctx = SearchContext(problem, cases, space, nlp, parameters, cold, simulator,
+                                settings)
             search = self._search(ctx, warm.search if warm is not None else None)
             search.structure, search.grid, search.objective_scale = structure, grid, scale
             feasible = [r for r in search.counts if r.feasible]
             if not feasible:
                 break
-            best = min(feasible, key=lambda r: o.objective.sense
-                       * o.objective.value(r.solution.figures))
+            best = min(feasible, key=lambda r: o.objective.sense * o.value(r.solution.figures))
             check = ctx.verify(best.solution)
             sol = best.solution
             if check.ok:
@@ -403,11 +413,11 @@ class Optimiser:
                  "refinements": refinements}
         if not feasible:
             return self._infeasible(ctx, search, stats)
-        counts = {r.count: o.objective.value(r.solution.figures) for r in feasible}
-        counts[best.count] = o.objective.value(sol.figures)
+        counts = {r.count: o.value(r.solution.figures) for r in feasible}
+        counts[best.count] = o.value(sol.figures)
         return OptimisationResult(
-            problem, design_of(sol.figures), o.objective.value(sol.figures),
-            sol.figures["rail_length"], check.ok, counts,
+            problem, design_of(sol.figures), o.value(sol.figures),
+            sol.figures["rail_length_needed"], check.ok, counts,
             check, stats, [] if check.ok else check.problems, sol, search)
 
     def _back_off(self, ctx: SearchContext, best: CountResult, check: Verification):
@@ -425,12 +435,13 @@ class Optimiser:
         parameters = ctx.parameters
         bounds = ctx.bounds(best.count if "cord_count" in ctx.space.free else None)
         for _ in range(settings.back_off_rounds):
-            short = {k: -m for k, m in check.performance.margins.items() if m < 0}
+            checks = list((check.scenarios or {"": check}).values())
+            short = {f"tighten.{name}{suffix(k)}": -m for k, v in enumerate(checks)
+                     for name, m in v.performance.margins.items() if m < 0}
             if not short:
                 break
             parameters = parameters.replace({
-                f"tighten.{k}": parameters[f"tighten.{k}"] + settings.back_off_factor * s
-                for k, s in short.items()})
+                key: parameters[key] + settings.back_off_factor * s for key, s in short.items()})
             again = self._solve(ctx, parameters, bounds, sol)
             if not ctx.feasible(again):
                 break
@@ -448,46 +459,57 @@ class Optimiser:
         sol = min(solved, key=lambda r: r.solution.violation).solution
         check = ctx.verify(sol)
         lines = diagnose(ctx.problem, check, sol.success)
-        objective = ctx.problem.optimisation.objective
         return OptimisationResult(ctx.problem, design_of(sol.figures),
-                                  objective.value(sol.figures), sol.figures["rail_length"],
-                                  False, {}, check, stats, lines, sol, search)
+                                  ctx.problem.optimisation.value(sol.figures),
+                                  sol.figures["rail_length_needed"], False, {}, check, stats,
+                                  lines, sol, search)
 
 
 class ColdStart:
-    """The initial guess from a simulation of the problem's own design, made when needed."""
+    """The initial guess from simulations of the problem's own design, made when needed.
 
-    def __init__(self, nlp: LaunchNLP, simulator: Simulator, p0: np.ndarray, scale):
+    ``p0`` holds every scenario's parameter vector, the nominal one first.
+    """
+
+    def __init__(self, nlp: LaunchNLP, simulator: Simulator, p0: list, scale):
         self._args, self._w0 = (nlp, simulator, p0, scale), None
 
     def w0(self) -> np.ndarray:
         if self._w0 is None:
             nlp, simulator, p0, scale = self._args
             # the NLP ends at the farthest point (3); the guess needs no more
-            self._w0 = nlp.initial_guess(simulator.run(p0, until="farthest"), p0, scale)
+            runs = [simulator.run(p, until="farthest") for p in p0]
+            self._w0 = nlp.initial_guess(runs, p0, scale)
         return self._w0
 
     def crude(self) -> np.ndarray:
         """A straight-line guess through the phases, independent of any simulation."""
         nlp, _, p0, scale = self._args
-        return nlp.initial_guess(None, p0, scale)
+        return nlp.initial_guess([None] * len(p0), p0, scale)
 
 
 def diagnose(problem: Problem, check: Verification, converged: bool) -> list[str]:
-    """In the engineer's terms: which requirement cannot be met, and by how much."""
-    perf = check.performance
+    """In the engineer's terms: which requirement cannot be met, and by how much.
+
+    For a robust design, each line names the scenario it happens in.
+    """
     lines = ["no design within the bounds meets every requirement; at the best design "
              "found (re-simulated):"]
     if not converged:
         lines.append("(the solver did not converge; these are the figures of its last design)")
-    if perf.failure:
-        lines.append(f"the launch fails: {perf.failure}")
-    # a shortfall within the verification tolerance is the NLP's rounding, not a cause
-    failing = perf.failing(problem.optimisation.verify_tolerance)
-    settings, figures = asdict(problem.requirements), perf.figures()
-    for name, r in REQUIREMENTS.items():
-        if name in failing:
-            lines.append(r.shortfall(figures, perf.limits[name], perf.margins[name], settings))
+    cases = dict(scenario_problems(problem))
+    for name, v in (check.scenarios or {"": check}).items():
+        perf, case = v.performance, cases.get(name, problem)
+        where = f"in scenario {name!r}: " if name else ""
+        if perf.failure:
+            lines.append(f"{where}the launch fails: {perf.failure}")
+        # a shortfall within the verification tolerance is the NLP's rounding, not a cause
+        failing = perf.failing(problem.optimisation.verify_tolerance)
+        settings, figures = asdict(case.requirements), perf.figures()
+        for req, r in REQUIREMENTS.items():
+            if req in failing:
+                lines.append(where + r.shortfall(figures, perf.limits[req], perf.margins[req],
+                                                 settings))
     if len(lines) == 1:
         lines.append("every requirement holds in the simulation, but the NLP could not "
                      "confirm it; try a finer grid (optimise.intervals)")

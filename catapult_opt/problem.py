@@ -16,6 +16,7 @@ import numpy as np
 import yaml
 
 from . import cords as cord_data
+from . import scenarios
 from .atmosphere import isa_density
 from .dynamics import CORRECTIONS, corrections_of, fidelity_name
 from .errors import GridError, ProblemError
@@ -54,11 +55,19 @@ class OptimisationSettings:
     variables: dict
     grid: ShootingGrid = field(default_factory=ShootingGrid)
     search: SearchSettings = field(default_factory=SearchSettings)
+    worst: bool = False
 
     @property
     def verify_tolerance(self) -> float:
         """Relative agreement demanded between NLP and simulation."""
         return self.search.verify_tolerance
+
+    def value(self, figures: dict) -> float:
+        """The objective's value from an NLP's figures: the nominal scenario's or the worst."""
+        if not self.worst or "scenarios" not in figures:
+            return self.objective.value(figures)
+        o = self.objective
+        return o.sense * max(o.sense * o.value(f) for f in figures["scenarios"])
 
 
 @dataclass(frozen=True)
@@ -103,6 +112,8 @@ class Problem:
         Numerics of the simulation.
     optimisation : OptimisationSettings or None
         The ``optimise`` section, if any.
+    scenarios : tuple of Scenario
+        The ``scenarios`` section (robust design), the nominal one not included.
     sweep : SweepSection or None
         The ``sweep`` section, if any.
     document : dict
@@ -117,6 +128,7 @@ class Problem:
     requirements: Requirements
     simulation: SimulationSettings
     optimisation: OptimisationSettings | None
+    scenarios: tuple
     sweep: SweepSection | None
     document: dict
     source: str
@@ -131,6 +143,10 @@ class Problem:
                 node = node.setdefault(key, {})
             node[leaf] = value
         return from_dict(doc, self.source)
+
+    def without_scenarios(self) -> Problem:
+        """The problem alone, its ``scenarios`` section removed."""
+        return self.with_values({"scenarios": None})
 
 
 def shipped_problems() -> list[str]:
@@ -242,6 +258,7 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
     fidelity = _fidelity(v, model, errors)
     optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
     sweep = _sweep(v["sweep"], errors) if v["sweep"] is not None else None
+    cases = scenarios.parse(v["scenarios"], v, errors)
     if errors:
         return None  # type: ignore[return-value]
     env = dict(env, air_density=_air_density(env, fidelity))
@@ -252,8 +269,27 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
                 cords["mass"], cords["pre_stretch"], cords["force_scale"]),
         Environment(**env),
     )
-    return Problem(v["name"], fidelity, launcher, Requirements(**v["requirements"]),
-                   SimulationSettings(**v["simulation"]), optimisation, sweep, v, source)
+    problem = Problem(v["name"], fidelity, launcher, Requirements(**v["requirements"]),
+                      SimulationSettings(**v["simulation"]), optimisation, cases, sweep, v,
+                      source)
+    if cases:
+        _scenario_errors(problem, errors)
+    return problem
+
+
+def _scenario_errors(problem: Problem, errors: list[str]) -> None:
+    """Each scenario must be a valid problem of the nominal one's structure."""
+    base = problem.without_scenarios()
+    for case in problem.scenarios:
+        try:
+            other = base.with_values(case.overrides)
+        except ProblemError as err:
+            errors += [f"scenarios.{case.name}: {e}" for e in err.errors]
+            continue
+        if (other.launcher.uav.stall_speed is None) != (problem.launcher.uav.stall_speed is None):
+            errors.append(f"scenarios.{case.name}: the stall speed must come from the same "
+                          "source as the nominal one's (uav.stall_speed given, or from "
+                          "uav.max_lift_coefficient)")
 
 
 #: inputs of fidelity full -> the correction that uses them
@@ -377,7 +413,8 @@ def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
                             refinements=int(o["refinements"]),
                             ipopt=IpoptSettings(max_iterations=int(o["max_iterations"])))
     return OptimisationSettings(objective, variables,
-                                ShootingGrid(*intervals, int(o["substeps"])), search)
+                                ShootingGrid(*intervals, int(o["substeps"])), search,
+                                worst=o["scenario_objective"] == "worst")
 
 
 def _sweep(section: dict, errors: list[str]) -> SweepSection | None:

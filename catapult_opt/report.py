@@ -140,8 +140,12 @@ def optimisation_report(result) -> str:
                            ("peak_acceleration_g", "peak acceleration (g)")):
             lines.append(f"  {label:<24} {sol.get(key, float('nan')):>12.6g} "
                          f"{getattr(perf, key):>12.6g} {check.agreement[key]:>10.1e}")
-        lines += ["", "Requirements, from the simulation"] + requirement_lines(perf, problem,
-                                                                              tol)
+        if check.scenarios:
+            lines += ["", "Scenarios, each re-simulated (the nominal one is the problem as "
+                          "given)"] + scenario_lines(result, tol)
+        else:
+            lines += ["", "Requirements, from the simulation"] + requirement_lines(
+                perf, problem, tol)
     if result.diagnosis:
         lines += ["", "Diagnosis"] + [f"  {line}" for line in result.diagnosis]
     s = result.solver
@@ -150,6 +154,33 @@ def optimisation_report(result) -> str:
                   f"{'/'.join(map(str, s['grid']['intervals']))} intervals x "
                   f"{s['grid']['substeps']} RK4 steps, {s['refinements']} refinement(s)"]
     return "\n".join(lines)
+
+
+def scenario_lines(result, tolerance: float) -> list[str]:
+    """Per scenario its overrides, figures and margins; then what binds, and where."""
+    check, problem = result.verified, result.problem
+    overrides = {c.name: c.overrides for c in problem.scenarios}
+    lines = [f"  {'scenario':<14} {'release m/s':>11} {'need m/s':>9} {'peak g':>7} "
+             f"{'rail m':>8}  margins"]
+    for name, v in check.scenarios.items():
+        perf = v.performance
+        margins = ", ".join(f"{REQUIREMENTS[k].label} {_fmt(m, '+.4g')} {REQUIREMENTS[k].unit}"
+                            for k, m in perf.margins.items())
+        verdict = "OK" if not perf.failing(tolerance) and v.ok else "FAILS"
+        lines.append(f"  {name:<14} {perf.release_speed:>11.3f} "
+                     f"{perf.required_release_speed:>9.3f} "
+                     f"{_fmt(perf.peak_acceleration_g, '.3f'):>7} {perf.rail_length:>8.4f}  "
+                     f"{margins}  {verdict}")
+        if name in overrides:
+            given = ", ".join(f"{k} = {x:g}" for k, x in overrides[name].items())
+            lines.append(f"  {'':<14} ({given})")
+    binding = check.binding(tolerance)
+    if binding:
+        lines.append("  binds: " + "; ".join(
+            f"{REQUIREMENTS[req].label} in {case!r} (margin {margin:+.3g} "
+            f"{REQUIREMENTS[req].unit})" for case, req, margin in binding))
+    lines.append(f"  rail needed by the longest launch: {check.rail_length:.4f} m")
+    return lines
 
 
 def sweep_report(result) -> str:

@@ -304,6 +304,10 @@ SCHEMA = Section("A problem file.", {
                                    high=0.05, default=default(SearchSettings,
                                                               "verify_tolerance"),
                                    required=False),
+        "scenario_objective": Choice(("nominal", "worst"), "With scenarios: the objective "
+                                     "of the nominal scenario, or of the worst one (for "
+                                     "minimise rail_length, the rail the longest launch "
+                                     "needs).", default="nominal", required=False),
         "refinements": Number("-", "Times the shooting grid may be doubled when the "
                               "re-simulation does not confirm the NLP.", low=0, high=6,
                               integer=True, default=default(SearchSettings, "refinements"),
@@ -313,6 +317,12 @@ SCHEMA = Section("A problem file.", {
                                  default=default(IpoptSettings, "max_iterations"),
                                  required=False),
     }, required=False),
+    "scenarios": Custom("Robust design: named cases, each overriding numeric keys of uav, "
+                        "catapult, cords, environment or requirements in their own units, "
+                        "e.g. {cold: {cords.force_scale: 1.05}, gusty: {environment.headwind: "
+                        "-3}}; the problem as given is the scenario 'nominal'. optimise finds "
+                        "one design meeting every requirement in every scenario.",
+                        "a mapping of name -> {path: value}", required=False),
     "sweep": Section("A parameter sweep or design study (catapult-opt sweep).", {
         "vary": Custom("The swept keys, each '<path>: START:STOP:COUNT' (COUNT evenly spaced "
                        "values) or '<path>: [v1, v2, ...]', in the key's own unit; any numeric "

@@ -217,12 +217,24 @@ def finished_rows(rows: list[dict], axes: list[Axis], points: list[dict], tag: s
     return done
 
 
-def figure_columns(perf) -> dict:
-    """The figure and margin columns of a row, from a simulated launch's performance."""
-    return {"rail_length": perf.rail_length, "release_speed": perf.release_speed,
-            "required_release_speed": perf.required_release_speed,
-            "peak_acceleration_g": perf.peak_acceleration_g,
-            **{f"margin.{name}": perf.margins.get(name) for name in REQUIREMENTS}}
+def figure_columns(perf, scenarios: dict | None = None) -> dict:
+    """The figure and margin columns of a row, from a simulated launch's performance.
+
+    For a robust design (``scenarios``: name -> Verification) the rail is the
+    longest launch's and each margin the smallest over the scenarios; the
+    other figures are the nominal launch's.
+    """
+    row = {"rail_length": perf.rail_length, "release_speed": perf.release_speed,
+           "required_release_speed": perf.required_release_speed,
+           "peak_acceleration_g": perf.peak_acceleration_g,
+           **{f"margin.{name}": perf.margins.get(name) for name in REQUIREMENTS}}
+    if scenarios:
+        perfs = [v.performance for v in scenarios.values()]
+        row["rail_length"] = max(p.rail_length for p in perfs)
+        for name in REQUIREMENTS:
+            margins = [p.margins[name] for p in perfs if name in p.margins]
+            row[f"margin.{name}"] = min(margins) if margins else None
+    return row
 
 
 def design_columns(design: dict) -> dict:

@@ -135,7 +135,8 @@ class PointSolver:
         status = ("optimal" if result.feasible else "unverified" if result.feasible_counts
                   else "infeasible")
         perf = result.verified.performance if result.verified is not None else None
-        figures = figure_columns(perf) if perf is not None else {}
+        figures = (figure_columns(perf, result.verified.scenarios) if perf is not None
+                   else {})
         return {"status": status, "verified": bool(result.feasible),
                 "objective": result.objective, **figures, **design_columns(result.design),
                 "message": "; ".join(result.diagnosis), **counts}

@@ -12,8 +12,14 @@ bounds on its nodes.
 Requirements and objectives come from `vocabulary`: each requirement is a
 constraint on the launch's figures with a non-negative slack under an exact
 penalty.  The NLP is built once per `Structure` (fidelity, free parameters,
-objective, grid); every number, the hardware, the bounds and the
+objective, grid, scenarios); every number, the hardware, the bounds and the
 requirements included, is passed at solve time in its `NlpParameters`.
+
+A robust design stacks one copy of the phase sequence per scenario (the
+nominal problem first), each with its own parameters, durations, nodes,
+slacks and peak, all sharing the design variables; every requirement holds
+in every scenario.  The objective reads the nominal scenario, or the worst
+one through an epigraph variable.
 """
 
 from __future__ import annotations
@@ -32,10 +38,12 @@ from .phases import LAUNCH_SEQUENCE, STATE, launch_end, one_way
 from .settings import IpoptSettings, ShootingGrid
 from .vocabulary import OBJECTIVES, REQUIREMENTS, scaled_violation
 
-#: the numbers of an NLP beside the model parameters and the design scales
-SETTINGS = ("max_acceleration", "stall_margin", "stall_speed", "max_lift_coefficient",
-            "max_rail_length", "objective_scale", "objective_weight", "slack_weight",
-            "count_weight", *(f"tighten.{name}" for name in REQUIREMENTS))
+#: the numbers of an NLP beside the model parameters and the design scales: per scenario ...
+CASE_SETTINGS = ("max_acceleration", "stall_margin", "stall_speed", "max_lift_coefficient",
+                 "max_rail_length", *(f"tighten.{name}" for name in REQUIREMENTS))
+#: ... and shared by all scenarios
+SHARED_SETTINGS = ("objective_scale", "objective_weight", "slack_weight", "count_weight")
+SETTINGS = (*CASE_SETTINGS[:5], *SHARED_SETTINGS, *CASE_SETTINGS[5:])
 #: the rail limit the NLP sees when the problem sets none, m
 NO_LIMIT = 1e6
 
@@ -58,6 +66,11 @@ class Structure:
         Discretisation.
     ipopt : IpoptSettings
         The solver's options.
+    scenarios : int
+        Copies of the launch, the nominal one first (1: no robust design).
+    worst : bool
+        The objective is the worst over the scenarios (epigraph form), not the
+        nominal scenario's.
     """
 
     fidelity: str
@@ -66,6 +79,8 @@ class Structure:
     stall_from_mass: bool
     grid: ShootingGrid
     ipopt: IpoptSettings = field(default_factory=IpoptSettings)
+    scenarios: int = 1
+    worst: bool = False
 
 
 class NlpParameters:
@@ -83,9 +98,14 @@ class NlpParameters:
         self._dm: ca.DM | None = None
 
     @classmethod
-    def layout(cls, free: tuple[str, ...]) -> tuple[str, ...]:
-        """The names of the vector of an NLP with these free parameters, in order."""
-        return (*PARAMETERS, *(f"scale.{n}" for n in free), *SETTINGS)
+    def layout(cls, free: tuple[str, ...], scenarios: int = 1) -> tuple[str, ...]:
+        """The names of the vector of an NLP with these free parameters, in order.
+
+        Scenario k >= 1 has its own model parameters and requirement settings,
+        named ``<name>@k``; the nominal scenario's are the plain names.
+        """
+        extra = [f"{n}@{k}" for k in range(1, scenarios) for n in (*PARAMETERS, *CASE_SETTINGS)]
+        return (*PARAMETERS, *(f"scale.{n}" for n in free), *SETTINGS, *extra)
 
     def __getitem__(self, name: str) -> float:
         return float(self._values[self._index[name]])
@@ -99,7 +119,7 @@ class NlpParameters:
 
     @property
     def model(self) -> np.ndarray:
-        """The model's parameter vector (`dynamics.PARAMETERS`)."""
+        """The nominal scenario's model parameter vector (`dynamics.PARAMETERS`)."""
         return self._values[:len(PARAMETERS)]
 
     def pack(self) -> np.ndarray:
@@ -143,8 +163,8 @@ class Solution:
 
     @property
     def violation(self) -> float:
-        """The scaled requirement violation at this solution (0: all met)."""
-        return float(scaled_violation(self.nlp.block(self.w, "slack")))
+        """The scaled requirement violation at this solution, summed over scenarios (0: met)."""
+        return float(sum(scaled_violation(row) for row in self.nlp.slacks(self.w)))
 
 
 @dataclass(frozen=True)
@@ -155,6 +175,11 @@ class Bounds:
     upper: np.ndarray
     lower_dm: ca.DM
     upper_dm: ca.DM
+
+
+def suffix(k: int) -> str:
+    """The name suffix of scenario ``k``'s blocks and parameters ("" for the nominal one)."""
+    return "" if k == 0 else f"@{k}"
 
 
 class LaunchNLP:
@@ -169,7 +194,7 @@ class LaunchNLP:
         self.dynamics = Dynamics(structure.fidelity)
         # the supplied work W is a state only when the efficiency is wanted
         self.n_states = 3 if self.objective.figure == "efficiency" else 2
-        self.parameter_names = NlpParameters.layout(structure.free)
+        self.parameter_names = NlpParameters.layout(structure.free, structure.scenarios)
         self._blocks: dict[str, slice] = {}
         self._size = 0
         self._build()
@@ -185,18 +210,37 @@ class LaunchNLP:
         return self.SYM.sym(name, n)
 
     def block(self, w: np.ndarray, name: str) -> np.ndarray:
-        """The part of a decision vector ``w`` named ``name``."""
+        """The part of a decision vector ``w`` named ``name`` (``slack@1``: scenario 1's)."""
         return np.asarray(w).ravel()[self._blocks[name]]
 
-    def nodes(self, w: np.ndarray, phase: int) -> np.ndarray:
-        """States ``[x, v(, W)]`` (n_states x N+1) of phase 0, 1 or 2."""
-        return self.block(w, f"X{phase}").reshape(-1, self.n_states).T
+    def nodes(self, w: np.ndarray, phase: int, scenario: int = 0) -> np.ndarray:
+        """States ``[x, v(, W)]`` (n_states x N+1) of phase 0, 1 or 2 of a scenario."""
+        return self.block(w, f"X{phase}{suffix(scenario)}").reshape(-1, self.n_states).T
 
-    def parameters(self, model: np.ndarray, scale: np.ndarray, settings: Mapping[str, float]
-                   ) -> NlpParameters:
-        """The parameter vector of a solve: model parameters, design scales, settings."""
-        values = np.concatenate([model, scale, [float(settings.get(n, 0.0)) for n in SETTINGS]])
-        return NlpParameters(self.parameter_names, values)
+    def slacks(self, w: np.ndarray) -> np.ndarray:
+        """Every scenario's requirement slacks, in `REQUIREMENTS` order, one row each."""
+        return np.array([self.block(w, f"slack{suffix(k)}")
+                         for k in range(self.structure.scenarios)])
+
+    def parameters(self, models, scale: np.ndarray, settings) -> NlpParameters:
+        """The parameter vector of a solve.
+
+        Parameters
+        ----------
+        models : numpy.ndarray or list of numpy.ndarray
+            The model parameters of each scenario (one vector: one scenario).
+        scale : numpy.ndarray
+            The design variables' scales.
+        settings : dict or list of dict
+            Settings by name (`SETTINGS`): the shared ones from the first, each
+            scenario's requirement settings from its own.
+        """
+        models = [models] if isinstance(models, np.ndarray) and models.ndim == 1 else models
+        settings = [settings] if isinstance(settings, Mapping) else list(settings)
+        values = [*models[0], *scale, *(float(settings[0].get(n, 0.0)) for n in SETTINGS)]
+        for model, case in zip(models[1:], settings[1:]):
+            values += [*model, *(float(case.get(n, 0.0)) for n in CASE_SETTINGS)]
+        return NlpParameters(self.parameter_names, np.array(values))
 
     # -- the NLP ---------------------------------------------------------------
     def _step(self, mode) -> ca.Function:
@@ -225,25 +269,9 @@ class LaunchNLP:
 
     def _build(self) -> None:
         s = self.structure
-        free = s.free
-        design = self._block("design", len(free))
-        durations = self._block("durations", 3)
-        ns = self.n_states
-        states = [self._block(f"X{k}", ns * (n + 1)) for k, n in enumerate(s.grid.intervals)]
-        slack = self._block("slack", len(REQUIREMENTS))
-        peak = self._block("peak", 1)
-        w = ca.vertcat(design, durations, *states, slack, peak)
-
+        design = self._block("design", len(s.free))
         p_all = self.SYM.sym("p", len(self.parameter_names))
         named = {n: p_all[i] for i, n in enumerate(self.parameter_names)}
-        entries = [named[n] for n in PARAMETERS]
-        for j, name in enumerate(free):
-            entries[PARAMETERS.index(name)] = named[f"scale.{name}"] * design[j]
-        p_vec = ca.vertcat(*entries)
-        p = Params(p_vec)
-        st = {n: named[n] for n in SETTINGS}
-
-        x0 = start_position(p, s.fidelity)
         g, lbg, ubg = [], [], []
 
         def equal(expr, value=0.0):
@@ -256,24 +284,71 @@ class LaunchNLP:
             n = expr.numel()
             lbg.extend([-np.inf] * n), ubg.extend([value] * n)
 
+        steps = [self._step(segment.mode).map(n)
+                 for segment, n in zip(LAUNCH_SEQUENCE, s.grid.intervals)]
+        cases, decisions, penalty = [], [design], 0
+        for k in range(s.scenarios):
+            entries = [named[n + suffix(k)] for n in PARAMETERS]
+            for j, name in enumerate(s.free):
+                entries[PARAMETERS.index(name)] = named[f"scale.{name}"] * design[j]
+            st = {n: named[n + suffix(k)] for n in CASE_SETTINGS}
+            figures, blocks, slack = self._scenario(k, ca.vertcat(*entries), st, steps,
+                                                    equal, at_most)
+            decisions += blocks
+            cases.append(figures)
+            penalty += scaled_violation([slack[j] for j in range(len(REQUIREMENTS))])
+
+        objective = self.objective
+        if s.worst:  # epigraph: minimise t with sense * value <= t in every scenario
+            t = self._block("epigraph", 1)
+            decisions.append(t)
+            for figures in cases:
+                at_most(objective.sense * objective.value(figures) - t)
+            measure = t
+        else:
+            measure = objective.sense * objective.value(cases[0])
+        f = (named["objective_weight"] * measure / named["objective_scale"]
+             + named["slack_weight"] * penalty)
+        if "cord_count" in s.free:  # +-1 asks for the fewest / most cords that can launch
+            f += named["count_weight"] * design[s.free.index("cord_count")]
+
+        # common subexpressions: RK4 stages share the forces; halves the build time
+        self.nlp = {"x": ca.vertcat(*decisions), "p": p_all, "f": f,
+                    "g": ca.cse(ca.vertcat(*g))}
+        # kept as DM: a numpy argument is converted anew at every solve
+        self.lbg, self.ubg = ca.DM(lbg), ca.DM(ubg)
+        out = ca.vertcat(*(ca.vertcat(c["rail_length"], c["release_speed"], c["highest"],
+                                      c["efficiency"], c["stall_speed"], c["start_position"],
+                                      c["parameters"]) for c in cases))
+        self._figures = ca.Function("figures", [self.nlp["x"], p_all], [out])
+
+    def _scenario(self, k: int, p_vec, st: dict, steps, equal, at_most):
+        """One scenario's launch: its blocks, constraints and figures (symbolic)."""
+        s, ns, sfx = self.structure, self.n_states, suffix(k)
+        durations = self._block(f"durations{sfx}", 3)
+        states = [self._block(f"X{j}{sfx}", ns * (n + 1))
+                  for j, n in enumerate(s.grid.intervals)]
+        slack = self._block(f"slack{sfx}", len(REQUIREMENTS))
+        peak = self._block(f"peak{sfx}", 1)
+        p = Params(p_vec)
+        x0 = start_position(p, s.fidelity)
         nodes = [ca.reshape(x, ns, -1) for x in states]
         equal(nodes[0][:, 0] - ca.vertcat(x0, ca.DM.zeros(ns - 1)))
         accelerations = []
-        for k, (segment, n) in enumerate(zip(LAUNCH_SEQUENCE, s.grid.intervals)):
-            xs = nodes[k]
-            step = self._step(segment.mode).map(n)
-            h = durations[k] / n
-            equal(ca.vec(step(xs[:, :-1], ca.repmat(p_vec, 1, n), h) - xs[:, 1:]))
-            if k > 0:
-                equal(xs[:, 0] - nodes[k - 1][:, -1])
+        for j, (segment, n) in enumerate(zip(LAUNCH_SEQUENCE, s.grid.intervals)):
+            xs = nodes[j]
+            h = durations[j] / n
+            equal(ca.vec(steps[j](xs[:, :-1], ca.repmat(p_vec, 1, n), h) - xs[:, 1:]))
+            if j > 0:
+                equal(xs[:, 0] - nodes[j - 1][:, -1])
             if segment.mode.aboard:
                 a = self.dynamics.rhs(segment.mode).map(n + 1)(xs[:2, :], ca.repmat(p_vec, 1,
                                                                                   n + 1))[1, :]
                 accelerations.append(ca.vec(a) / p.gravity)
         # each phase ends at its event, a boundary constraint
-        for k, segment in enumerate(LAUNCH_SEQUENCE):
+        for j, segment in enumerate(LAUNCH_SEQUENCE):
             kind, target = launch_end(segment, p.release_position)
-            equal(nodes[k][STATE[kind], -1] - target)
+            equal(nodes[j][STATE[kind], -1] - target)
         a_nodes = ca.vertcat(*accelerations)
         at_most(a_nodes - peak)
         at_most(-a_nodes - peak)
@@ -284,31 +359,19 @@ class LaunchNLP:
                                   st["max_lift_coefficient"])
         else:
             v_stall = st["stall_speed"]
-        rail = x0 - nodes[2][0, -1]
         mass = moving_mass(p, LAUNCH_SEQUENCE[0].mode)
         efficiency = (efficiency_of(mass * v_release**2 / 2, nodes[1][2, -1]) if ns == 3
                       else ca.DM.nan())
-        figures = {"rail_length": rail, "release_speed": v_release,
-                   "peak_acceleration_g": peak, "efficiency": efficiency, "stall_speed": v_stall,
-                   "start_position": x0, **{n: p_vec[i] for i, n in enumerate(PARAMETERS)}}
+        figures = {"rail_length": x0 - nodes[2][0, -1], "release_speed": v_release,
+                   "peak_acceleration_g": peak, "efficiency": efficiency,
+                   "stall_speed": v_stall, "start_position": x0,
+                   **{n: p_vec[i] for i, n in enumerate(PARAMETERS)}}
         # requirements, each with a non-negative slack under an exact penalty; a
         # positive `tighten` moves the limit inward (the optimiser's back-off)
         for j, r in enumerate(REQUIREMENTS.values()):
             at_most(st[f"tighten.{r.name}"] - r.margin(st, figures) - slack[j])
-
-        f = (st["objective_weight"] * self.objective.sense * self.objective.value(figures)
-             / st["objective_scale"] + st["slack_weight"] * scaled_violation(
-                 [slack[j] for j in range(len(REQUIREMENTS))]))
-        if "cord_count" in free:  # +-1 asks for the fewest / most cords that can launch
-            f += st["count_weight"] * design[free.index("cord_count")]
-
-        # common subexpressions: RK4 stages share the forces; halves the build time
-        self.nlp = {"x": w, "p": p_all, "f": f, "g": ca.cse(ca.vertcat(*g))}
-        # kept as DM: a numpy argument is converted anew at every solve
-        self.lbg, self.ubg = ca.DM(lbg), ca.DM(ubg)
-        highest = ca.mmax(ca.fabs(a_nodes))
-        out = ca.vertcat(rail, v_release, highest, efficiency, v_stall, x0, p_vec)
-        self._figures = ca.Function("figures", [w, p_all], [out])
+        figures.update(highest=ca.mmax(ca.fabs(a_nodes)), parameters=p_vec)
+        return figures, [durations, *states, slack, peak], slack
 
     def _solver(self, warm: bool) -> ca.Function:
         if warm not in self._solvers:
@@ -334,15 +397,17 @@ class LaunchNLP:
         d = self._blocks["design"]
         lbx[d] = [lower[n] / c for n, c in zip(self.structure.free, scale)]
         ubx[d] = [upper[n] / c for n, c in zip(self.structure.free, scale)]
-        lbx[self._blocks["durations"]] = 1e-4
         ns = self.n_states
-        for k, segment in enumerate(LAUNCH_SEQUENCE):
-            blk = self._blocks[f"X{k}"]
-            for kind, sign in one_way(segment).items():
-                rows = np.arange(blk.start + STATE[kind], blk.stop, ns)
-                (lbx if sign > 0 else ubx)[rows] = 0.0
-        lbx[self._blocks["slack"]] = 0.0
-        lbx[self._blocks["peak"]] = 0.0
+        for k in range(self.structure.scenarios):
+            sfx = suffix(k)
+            lbx[self._blocks[f"durations{sfx}"]] = 1e-4
+            for j, segment in enumerate(LAUNCH_SEQUENCE):
+                blk = self._blocks[f"X{j}{sfx}"]
+                for kind, sign in one_way(segment).items():
+                    rows = np.arange(blk.start + STATE[kind], blk.stop, ns)
+                    (lbx if sign > 0 else ubx)[rows] = 0.0
+            lbx[self._blocks[f"slack{sfx}"]] = 0.0
+            lbx[self._blocks[f"peak{sfx}"]] = 0.0
         lbx.setflags(write=False), ubx.setflags(write=False)  # shared between solves
         return Bounds(lbx, ubx, ca.DM(lbx), ca.DM(ubx))
 
@@ -365,24 +430,47 @@ class LaunchNLP:
                         start=(out["x"], out["lam_x"], out["lam_g"]))
 
     def figures(self, w: np.ndarray, parameters: NlpParameters) -> dict:
-        """The launch's figures at ``w`` (see `vocabulary`), with ``parameters`` (a vector).
+        """The launch's figures at ``w`` (see `vocabulary`): the nominal scenario's.
 
         ``peak_acceleration_g`` is the largest |a| on the nodes while the UAV
-        is aboard.
+        is aboard.  ``scenarios`` lists every scenario's figures (the nominal
+        one first) and ``rail_length_needed`` is the longest of their rails,
+        the rail the design needs.
         """
         out = np.asarray(self._figures(w, parameters.dm())).ravel()
         names = ("rail_length", "release_speed", "peak_acceleration_g", "efficiency",
                  "stall_speed", "start_position")
-        figures = dict(zip(names, map(float, out[:6])))
-        figures["parameters"] = out[6:]
-        figures.update(zip(PARAMETERS, map(float, out[6:])))
-        return figures
+        width = len(names) + len(PARAMETERS)
+        cases = []
+        for k in range(self.structure.scenarios):
+            row = out[k * width:(k + 1) * width]
+            figures = dict(zip(names, map(float, row[:len(names)])))
+            figures["parameters"] = row[len(names):]
+            figures.update(zip(PARAMETERS, map(float, row[len(names):])))
+            cases.append(figures)
+        nominal = dict(cases[0])
+        nominal["scenarios"] = cases
+        nominal["rail_length_needed"] = max(c["rail_length"] for c in cases)
+        return nominal
 
-    def initial_guess(self, trajectory, p: np.ndarray, scale: np.ndarray) -> np.ndarray:
-        """A decision vector sampled from a simulated launch (or a crude one)."""
+    def initial_guess(self, trajectories, models, scale: np.ndarray) -> np.ndarray:
+        """A decision vector sampled from simulated launches (or crude ones), per scenario.
+
+        ``trajectories`` and ``models`` hold one entry per scenario (a single
+        trajectory and vector: one scenario); a trajectory may be None.
+        """
+        if not isinstance(trajectories, (list, tuple)):
+            trajectories, models = [trajectories], [models]
         w = np.zeros(self._size)
-        w[self._blocks["design"]] = [p[PARAMETERS.index(n)] / c
+        w[self._blocks["design"]] = [models[0][PARAMETERS.index(n)] / c
                                      for n, c in zip(self.structure.free, scale)]
+        for k, (trajectory, p) in enumerate(zip(trajectories, models)):
+            self._guess_scenario(w, suffix(k), trajectory, p)
+        if self.structure.worst:
+            w[self._blocks["epigraph"]] = 0.0
+        return w
+
+    def _guess_scenario(self, w: np.ndarray, sfx: str, trajectory, p: np.ndarray) -> None:
         supplied = (supplied_by({n: trajectory.work[:, FORCES.index(n)] for n in FORCES})
                     if trajectory is not None else None)
         durations = []
@@ -399,12 +487,11 @@ class LaunchNLP:
             else:
                 xs, dur = _crude_phase(k, n, p, self.structure.fidelity)
                 durations.append(dur)
-            w[self._blocks[f"X{k}"]] = xs[:self.n_states].T.ravel()
-        w[self._blocks["durations"]] = durations
+            w[self._blocks[f"X{k}{sfx}"]] = xs[:self.n_states].T.ravel()
+        w[self._blocks[f"durations{sfx}"]] = durations
         peak = max(float(np.max(np.abs(trajectory.a[trajectory.aboard]))) / trajectory.gravity
                    if trajectory is not None and trajectory.aboard.any() else 5.0, 1e-3)
-        w[self._blocks["peak"]] = peak
-        return w
+        w[self._blocks[f"peak{sfx}"]] = peak
 
 
 def _crude_phase(k: int, n: int, p: np.ndarray, fidelity: str) -> tuple[np.ndarray, float]:

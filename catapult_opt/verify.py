@@ -51,10 +51,44 @@ class Verification:
     trajectory: Trajectory
     agreement: dict
     problems: list[str]
+    #: robust design: every scenario's own verification by name (the nominal one's
+    #: figures are the ones above); None for a single launch
+    scenarios: dict | None = None
 
     def to_dict(self) -> dict:
-        return {"ok": self.ok, "agreement": self.agreement, "problems": self.problems,
-                **self.performance.to_dict()}
+        out = {"ok": self.ok, "agreement": self.agreement, "problems": self.problems,
+               **self.performance.to_dict()}
+        if self.scenarios:
+            out["scenarios"] = {name: {"ok": v.ok, "agreement": v.agreement,
+                                       "problems": v.problems, **v.performance.to_dict()}
+                                for name, v in self.scenarios.items()}
+        return out
+
+    @property
+    def rail_length(self) -> float:
+        """The rail the design needs in simulation: the longest launch of every scenario."""
+        if not self.scenarios:
+            return self.performance.rail_length
+        return max(v.performance.rail_length for v in self.scenarios.values())
+
+    def binding(self, tolerance: float) -> list[tuple[str, str, float]]:
+        """``(scenario, requirement, margin)`` of each requirement that binds.
+
+        A requirement binds where its margin lies within ``tolerance`` of its
+        limit; for each requirement only the scenario with the smallest margin
+        (relative to the limit) counts.
+        """
+        cases = self.scenarios or {"nominal": self}
+        out = []
+        names = dict.fromkeys(n for v in cases.values() for n in v.performance.margins)
+        for name in names:
+            scored = [(v.performance.margins[name] / abs(v.performance.limits[name] or 1.0),
+                       case, v.performance.margins[name]) for case, v in cases.items()
+                      if name in v.performance.margins]
+            relative, case, margin = min(scored)
+            if relative <= tolerance:
+                out.append((case, name, margin))
+        return out
 
 
 def verify(problem: Problem, p: np.ndarray, nlp_figures: dict, simulator: Simulator,
@@ -76,3 +110,21 @@ def verify(problem: Problem, p: np.ndarray, nlp_figures: dict, simulator: Simula
         problems.append(f"requirement {name} fails in the simulation: margin "
                         f"{perf.margins[name]:.4g}")
     return Verification(not problems, perf, trajectory, agreement, problems)
+
+
+def verify_scenarios(cases: list, nlp_figures: dict, simulator: Simulator,
+                     tolerance: float) -> Verification:
+    """Verify a design in every scenario: ``cases`` are ``(name, Problem)``, nominal first.
+
+    ``nlp_figures`` are the NLP's (with ``scenarios``, one figures dict each).
+    The result carries the nominal scenario's figures, every scenario's
+    verification in ``scenarios`` and every problem found, named by scenario.
+    """
+    if len(cases) == 1:
+        return verify(cases[0][1], nlp_figures["parameters"], nlp_figures, simulator, tolerance)
+    each = {name: verify(problem, figures["parameters"], figures, simulator, tolerance)
+            for (name, problem), figures in zip(cases, nlp_figures["scenarios"])}
+    nominal = each[cases[0][0]]
+    problems = [f"scenario {name}: {text}" for name, v in each.items() for text in v.problems]
+    return Verification(not problems, nominal.performance, nominal.trajectory,
+                        nominal.agreement, problems, each)
