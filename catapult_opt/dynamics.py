@@ -285,6 +285,42 @@ def cord_tension(x, p: Params, mode: Mode, fidelity: str):
     return mode.side * cord_force(x, p, mode, fidelity)
 
 
+def friction_forces(fidelity: str) -> tuple[str, ...]:
+    """The forces of `FORCES` that are friction: they change sign with the motion.
+
+    The paper's rope-normal term has no sign(v) and so is not among them
+    unless the rope_friction correction is on.
+    """
+    names = ("rail_friction", "lift_friction", "brake")
+    return (*names, "rope_friction") if _on(fidelity, "rope_friction") else names
+
+
+#: the loads on the structure that `loads` returns, with their units
+LOADS = {"cord_tension": "N", "rope_tension": "N", "pulley_load": "N", "brake_power": "W",
+         "slider_speed": "m/s"}
+
+
+def loads(x, v, p: Params, mode: Mode, fidelity: str) -> dict:
+    """The loads on the structure in one state (see `LOADS`), from the motion's own forces.
+
+    - ``cord_tension``: n F(x1), the double set's pull on its anchor and on the
+      slider; the travelling pulley (7) carries it, its two rope legs side by side;
+    - ``rope_tension``: S = n F(x1) / 2, eq. (24);
+    - ``pulley_load``: the resultant of the rope's two legs on pulley (9),
+      S |u_trolley + u_slider| = S sqrt(2 + 2 x / r), the leg to the slider
+      taken parallel to the rail (2 S at the start, the rope doubled back);
+    - ``brake_power``: the power the brake absorbs, -F_brake v, W;
+    - ``slider_speed``: half the rope's speed (2:1 reeving), m/s.
+    """
+    r = ca.sqrt(x**2 + p.pulley_offset**2)
+    tension = cord_tension(x, p, mode, fidelity)
+    q2, _ = rope_speed_ratio_squared(x, p, fidelity)
+    return {"cord_tension": tension, "rope_tension": tension / 2,
+            "pulley_load": tension / 2 * ca.sqrt(2 + 2 * x / r),
+            "brake_power": -forces(x, v, p, mode, fidelity)["brake"] * v,
+            "slider_speed": ca.sqrt(q2) * ca.fabs(v) / 2}
+
+
 def forces(x, v, p: Params, mode: Mode, fidelity: str) -> dict:
     """Each force on the trolley in N along +x, by name (see `FORCES`)."""
     s = mode.direction
@@ -365,8 +401,21 @@ class Dynamics:
             rhs = ca.Function("rhs", [self._y, self._p], [ca.vertcat(v, a)])
             power = ca.Function("power", [self._y, self._p],
                                 [ca.vertcat(*[f[name] * v for name in FORCES])])
-            self._cache[mode] = (rhs, power)
+            load = loads(x, v, p, mode, self.fidelity)
+            structure = ca.Function("loads", [self._y, self._p],
+                                    [ca.vertcat(*[load[name] for name in LOADS])])
+            each = ca.Function("forces", [self._y, self._p],
+                               [ca.vertcat(*[f[name] for name in FORCES])])
+            self._cache[mode] = (rhs, power, structure, each)
         return self._cache[mode]
+
+    def forces(self, mode: Mode) -> ca.Function:
+        """``[x, v], p -> `` each force of `FORCES` on the trolley in N, for one mode."""
+        return self._build(mode)[3]
+
+    def loads(self, mode: Mode) -> ca.Function:
+        """``[x, v], p -> `` each load of `LOADS`, in that order, for one mode."""
+        return self._build(mode)[2]
 
     def rhs(self, mode: Mode) -> ca.Function:
         """``[x, v], p -> [v, a]`` for one mode."""
@@ -376,21 +425,24 @@ class Dynamics:
         """``[x, v], p -> F_i v`` for every force of `FORCES`, in W."""
         return self._build(mode)[1]
 
-    def rhs_at(self, mode: Mode, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+    def rhs_at(self, mode: Mode, y: np.ndarray, p: np.ndarray, what: str = "rhs"
+               ) -> np.ndarray:
         """``[v, a]`` (2 x N) at the N states ``y`` (2 x N), all in one mode.
 
+        ``what="loads"`` gives the loads of `LOADS` instead (one row each).
         Evaluated in blocks of fixed widths, one mapped function per mode and
         width, so that no function is built per call.
         """
+        function = self.rhs(mode) if what == "rhs" else self.loads(mode)
         n = y.shape[1]
-        out = np.empty((2, n))
+        out = np.empty((function.size1_out(0), n))
         for i in range(0, n, _BLOCKS[-1]):
             block = y[:, i:i + _BLOCKS[-1]]
             width = block.shape[1]
             size = next(b for b in _BLOCKS if b >= width)
-            key = ("map", mode, size)
+            key = ("map", what, mode, size)
             if key not in self._cache:
-                self._cache[key] = self.rhs(mode).map(size)
+                self._cache[key] = function.map(size)
             if width < size:  # pad the last block with copies of its first state
                 block = np.hstack([block, np.repeat(block[:, :1], size - width, axis=1)])
             out[:, i:i + width] = np.asarray(self._cache[key](block, p))[:, :width]

@@ -158,11 +158,17 @@ class Requirements:
         Release speed must be at least this times the stall speed.
     max_rail_length : float or None
         Longest rail in m the design may need.
+    max_rope_tension : float or None
+        Largest rope tension S in N the rope and pulleys may carry.
+    max_trolley_deceleration : float or None
+        Limit in g on the trolley's deceleration after release.
     """
 
     max_acceleration: float = 10.0
     stall_margin: float = 1.15
     max_rail_length: float | None = None
+    max_rope_tension: float | None = None
+    max_trolley_deceleration: float | None = None
 
 
 @dataclass(frozen=True)

@@ -248,7 +248,8 @@ class Optimiser:
         """The NLP's settings by name: a scenario's requirements, the objective's weighting."""
         uav = problem.launcher.uav
         req = asdict(problem.requirements)
-        req["max_rail_length"] = req["max_rail_length"] or NO_LIMIT
+        for key in ("max_rail_length", "max_rope_tension", "max_trolley_deceleration"):
+            req[key] = req[key] or NO_LIMIT
         return {**req, "stall_speed": uav.stall_speed or 0.0,
                 "max_lift_coefficient": uav.max_lift_coefficient or 1.0,
                 "objective_scale": objective_scale, "objective_weight": weight,
@@ -377,7 +378,7 @@ class Optimiser:
         while True:
             structure = Structure(problem.fidelity, space.free, o.objective.text,
                                   problem.launcher.uav.stall_speed is None, grid, settings.ipopt,
-                                  len(cases), o.worst)
+                                  len(cases), o.worst, nlp_requirements(cases))
             if warm is not None and (warm.search is None or warm.search.structure != structure):
                 warm = None
             built = structure not in _NLPS
@@ -437,7 +438,8 @@ class Optimiser:
         for _ in range(settings.back_off_rounds):
             checks = list((check.scenarios or {"": check}).values())
             short = {f"tighten.{name}{suffix(k)}": -m for k, v in enumerate(checks)
-                     for name, m in v.performance.margins.items() if m < 0}
+                     for name, m in v.performance.margins.items()
+                     if m < 0 and name in ctx.nlp.structure.requirements}
             if not short:
                 break
             parameters = parameters.replace({
@@ -486,6 +488,12 @@ class ColdStart:
         """A straight-line guess through the phases, independent of any simulation."""
         nlp, _, p0, scale = self._args
         return nlp.initial_guess([None] * len(p0), p0, scale)
+
+
+def nlp_requirements(cases: list) -> tuple[str, ...]:
+    """The requirements an NLP needs: the core ones, and the optional ones any scenario sets."""
+    return tuple(name for name, r in REQUIREMENTS.items() if not r.optional or any(
+        getattr(case.requirements, r.setting) is not None for _, case in cases))
 
 
 def diagnose(problem: Problem, check: Verification, converged: bool) -> list[str]:

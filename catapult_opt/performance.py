@@ -8,6 +8,7 @@ import numpy as np
 
 from .dynamics import PARAMETERS, Params, kinetic_energy, moving_mass, parameter_values
 from .energy import EnergyAudit, audit
+from .loads import StructuralLoads, structural_loads
 from .phases import LAUNCH
 from .problem import Problem
 from .simulation import Simulator, Trajectory
@@ -47,6 +48,8 @@ class Performance:
     headwind : float
         m/s along the launch (negative: tailwind); the release airspeed is
         ``release_speed + headwind``.
+    loads : StructuralLoads or None
+        The loads on the structure, when they were asked for (or limited).
     """
 
     release_time: float
@@ -63,6 +66,7 @@ class Performance:
     failure: str | None
     limits: dict
     headwind: float = 0.0
+    loads: StructuralLoads | None = None
 
     @property
     def feasible(self) -> bool:
@@ -80,10 +84,13 @@ class Performance:
 
     def figures(self) -> dict:
         """The launch's figures by the names of `vocabulary` (parameters not included)."""
-        return {"rail_length": self.rail_length, "release_speed": self.release_speed,
-                "peak_acceleration_g": self.peak_acceleration_g,
-                "efficiency": self.energy.efficiency if self.energy else float("nan"),
-                "stall_speed": self.stall_speed, "headwind": self.headwind}
+        out = {"rail_length": self.rail_length, "release_speed": self.release_speed,
+               "peak_acceleration_g": self.peak_acceleration_g,
+               "efficiency": self.energy.efficiency if self.energy else float("nan"),
+               "stall_speed": self.stall_speed, "headwind": self.headwind}
+        if self.loads is not None:
+            out.update(self.loads.to_dict())
+        return out
 
     def to_dict(self) -> dict:
         """Plain data for JSON."""
@@ -104,11 +111,18 @@ class Performance:
         if self.energy is not None:
             d["energy"] = self.energy.to_dict()
             d["efficiency"] = self.energy.efficiency
+        if self.loads is not None:
+            d["loads"] = self.loads.to_dict()
         return d
 
 
-def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Performance:
-    """The figures of a simulated launch of ``problem`` (parameter vector ``p``)."""
+def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray,
+             loads: bool = False) -> Performance:
+    """The figures of a simulated launch of ``problem`` (parameter vector ``p``).
+
+    The structural loads are evaluated when ``loads`` is true or a requirement
+    limits one of them.
+    """
     g = trajectory.gravity
     aboard = trajectory.aboard
     peak = trajectory.peak_aboard / g if aboard.any() else np.nan
@@ -121,6 +135,11 @@ def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Perform
     figures = {"rail_length": rail, "release_speed": speed, "peak_acceleration_g": peak,
                "stall_speed": stall, **dict(zip(PARAMETERS, p))}
     settings = asdict(problem.requirements)
+    structure = None
+    if loads or any(settings[r.setting] is not None for r in REQUIREMENTS.values()
+                    if r.optional):
+        structure = structural_loads(trajectory)
+        figures.update(structure.to_dict())
     margins, limits = {}, {}
     for name, r in REQUIREMENTS.items():
         limit = r.limit(settings, figures)
@@ -139,7 +158,7 @@ def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Perform
         farthest_position=farthest, rail_length=rail,
         rest_time=rest["t"] if rest else nan, rest_position=rest["x"] if rest else nan,
         energy=energy, stall_speed=stall, margins=margins, failure=trajectory.failure,
-        limits=limits, headwind=float(Params(p).headwind))
+        limits=limits, headwind=float(Params(p).headwind), loads=structure)
 
 
 def simulator_for(problem: Problem) -> Simulator:
@@ -153,4 +172,4 @@ def simulate(problem: Problem, simulator: Simulator | None = None
     simulator = simulator or simulator_for(problem)
     p = parameter_values(problem.launcher)
     trajectory = simulator.run(p)
-    return trajectory, evaluate(trajectory, problem, p)
+    return trajectory, evaluate(trajectory, problem, p, loads=True)

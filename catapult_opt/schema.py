@@ -285,6 +285,12 @@ SCHEMA = Section("A problem file.", {
                                default=1.15, required=False),
         "max_rail_length": Number("m", "Longest rail the design may need.", **POSITIVE,
                                   required=False),
+        "max_rope_tension": Number("N", "Largest rope tension S = n F / 2 the rope and "
+                                   "pulleys may carry, from the start to the farthest point.",
+                                   **POSITIVE, required=False),
+        "max_trolley_deceleration": Number("g", "Limit on the trolley's deceleration after "
+                                           "release, to the farthest point (3).", **POSITIVE,
+                                           required=False),
     }, required=False),
     "optimise": Section("Design optimisation (catapult-opt optimise).", {
         "objective": Choice(tuple(OBJECTIVES), "What to optimise."),

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .dynamics import FORCES, PARAMETERS, Dynamics, Params, start_position
+from .dynamics import FORCES, LOADS, PARAMETERS, Dynamics, Params, start_position
 from .phases import (
     BRAKING,
     INERTIAL_RUN,
@@ -55,6 +55,8 @@ class Trajectory:
     peak_aboard : float
         Largest |x''| in m/s^2 while the UAV is aboard, local maxima refined
         between samples.
+    parameters : numpy.ndarray
+        The parameter vector simulated.
     """
 
     t: np.ndarray
@@ -69,10 +71,26 @@ class Trajectory:
     start_position: float = 0.0
     gravity: float = 9.81
     peak_aboard: float = float("nan")
+    parameters: np.ndarray | None = field(default=None, repr=False)
+    #: (mode, sample indices) of each mode's samples, for the loads
+    _modes: list = field(default_factory=list, repr=False)
+    _dynamics: Dynamics | None = field(default=None, repr=False)
+    _loads: dict | None = field(default=None, repr=False)
 
     def event(self, kind: str) -> dict | None:
         """The first event of a kind (``"release"``, ``"farthest"``, ``"rest"``, ...)."""
         return next((e for e in self.events if e["kind"] == kind), None)
+
+    def loads(self) -> dict[str, np.ndarray]:
+        """Each load of `dynamics.LOADS` at every sample, from the sample's own mode."""
+        if self._loads is None:
+            values = np.full((len(LOADS), len(self.t)), np.nan)
+            y = np.vstack([self.x, self.v])
+            for mode, rows in self._modes:
+                values[:, rows] = self._dynamics.rhs_at(mode, y[:, rows], self.parameters,
+                                                        what="loads")
+            self._loads = dict(zip(LOADS, values))
+        return self._loads
 
 
 #: s; a Newton correction of an event time shorter than this is a Taylor step
@@ -409,12 +427,15 @@ class _Samples:
         y = np.hstack(self.y)
         accel = np.empty(y.shape[1])
         mode_of_run = [s.mode for s in self.run_segments]
+        modes = []
         for mode in set(mode_of_run):
             rows = np.array([m == mode for m in mode_of_run])[runs]
             accel[rows] = dynamics.rhs_at(mode, y[:, rows], p.dm)[1]
+            modes.append((mode, rows))
         phases = np.array([s.phase for s in self.run_segments], dtype=object)[runs]
         aboard = np.array([m.aboard for m in mode_of_run], bool)[runs]
         trajectory = Trajectory(np.concatenate(self.t), y[0], y[1], accel, list(phases),
                                 np.hstack(self.w).T.copy(), aboard, events, failure, x0,
-                                float(Params(p.values).gravity))
+                                float(Params(p.values).gravity), parameters=p.values,
+                                _modes=modes, _dynamics=dynamics)
         return trajectory, runs

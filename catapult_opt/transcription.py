@@ -36,11 +36,12 @@ from .dynamics import FORCES, PARAMETERS, Dynamics, Params, moving_mass, start_p
 from .energy import efficiency_of, supplied_by
 from .phases import LAUNCH_SEQUENCE, STATE, launch_end, one_way
 from .settings import IpoptSettings, ShootingGrid
-from .vocabulary import OBJECTIVES, REQUIREMENTS, scaled_violation
+from .vocabulary import CORE_REQUIREMENTS, OBJECTIVES, REQUIREMENTS, scaled_violation
 
 #: the numbers of an NLP beside the model parameters and the design scales: per scenario ...
 CASE_SETTINGS = ("max_acceleration", "stall_margin", "stall_speed", "max_lift_coefficient",
-                 "max_rail_length", *(f"tighten.{name}" for name in REQUIREMENTS))
+                 "max_rail_length", *(f"tighten.{name}" for name in REQUIREMENTS),
+                 "max_rope_tension", "max_trolley_deceleration")
 #: ... and shared by all scenarios
 SHARED_SETTINGS = ("objective_scale", "objective_weight", "slack_weight", "count_weight")
 SETTINGS = (*CASE_SETTINGS[:5], *SHARED_SETTINGS, *CASE_SETTINGS[5:])
@@ -71,6 +72,9 @@ class Structure:
     worst : bool
         The objective is the worst over the scenarios (epigraph form), not the
         nominal scenario's.
+    requirements : tuple of str
+        The requirements the NLP holds (`vocabulary.REQUIREMENTS`): the core
+        ones, and the optional ones the problem sets.
     """
 
     fidelity: str
@@ -81,6 +85,7 @@ class Structure:
     ipopt: IpoptSettings = field(default_factory=IpoptSettings)
     scenarios: int = 1
     worst: bool = False
+    requirements: tuple[str, ...] = CORE_REQUIREMENTS
 
 
 class NlpParameters:
@@ -164,7 +169,8 @@ class Solution:
     @property
     def violation(self) -> float:
         """The scaled requirement violation at this solution, summed over scenarios (0: met)."""
-        return float(sum(scaled_violation(row) for row in self.nlp.slacks(self.w)))
+        names = self.nlp.structure.requirements
+        return float(sum(scaled_violation(row, names) for row in self.nlp.slacks(self.w)))
 
 
 @dataclass(frozen=True)
@@ -296,7 +302,8 @@ class LaunchNLP:
                                                     equal, at_most)
             decisions += blocks
             cases.append(figures)
-            penalty += scaled_violation([slack[j] for j in range(len(REQUIREMENTS))])
+            penalty += scaled_violation([slack[j] for j in range(slack.numel())],
+                                        s.requirements)
 
         objective = self.objective
         if s.worst:  # epigraph: minimise t with sense * value <= t in every scenario
@@ -328,7 +335,7 @@ class LaunchNLP:
         durations = self._block(f"durations{sfx}", 3)
         states = [self._block(f"X{j}{sfx}", ns * (n + 1))
                   for j, n in enumerate(s.grid.intervals)]
-        slack = self._block(f"slack{sfx}", len(REQUIREMENTS))
+        slack = self._block(f"slack{sfx}", len(s.requirements))
         peak = self._block(f"peak{sfx}", 1)
         p = Params(p_vec)
         x0 = start_position(p, s.fidelity)
@@ -366,9 +373,20 @@ class LaunchNLP:
                    "peak_acceleration_g": peak, "efficiency": efficiency,
                    "stall_speed": v_stall, "start_position": x0,
                    **{n: p_vec[i] for i, n in enumerate(PARAMETERS)}}
+        if "rope_tension" in s.requirements:  # at every node: the start, (3) are nodes
+            figures["peak_rope_tension"] = ca.vertcat(*(
+                self.dynamics.loads(segment.mode).map(n + 1)(
+                    xs[:2, :], ca.repmat(p_vec, 1, n + 1))[1, :].T
+                for segment, n, xs in zip(LAUNCH_SEQUENCE, s.grid.intervals, nodes)))
+        if "trolley_deceleration" in s.requirements:  # braking's nodes, to (3)
+            n = s.grid.intervals[2]
+            a = self.dynamics.rhs(LAUNCH_SEQUENCE[2].mode).map(n + 1)(
+                nodes[2][:2, :], ca.repmat(p_vec, 1, n + 1))[1, :]
+            figures["peak_trolley_deceleration_g"] = ca.fabs(a.T) / p.gravity
         # requirements, each with a non-negative slack under an exact penalty; a
         # positive `tighten` moves the limit inward (the optimiser's back-off)
-        for j, r in enumerate(REQUIREMENTS.values()):
+        for j, name in enumerate(s.requirements):
+            r = REQUIREMENTS[name]
             at_most(st[f"tighten.{r.name}"] - r.margin(st, figures) - slack[j])
         figures.update(highest=ca.mmax(ca.fabs(a_nodes)), parameters=p_vec)
         return figures, [durations, *states, slack, peak], slack

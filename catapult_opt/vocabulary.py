@@ -224,6 +224,8 @@ class Requirement:
     setting : str
         The `hardware.Requirements` field that sets the limit (for the NLP's
         settings and for the back-off).
+    optional : bool
+        Only a problem that sets its limit has it (the NLP then includes it).
     """
 
     name: str
@@ -233,6 +235,7 @@ class Requirement:
     scale: float
     label: str
     setting: str
+    optional: bool = False
 
     def limit(self, settings: Mapping, figures: Mapping):
         """The limit, from the requirements (by field name) and the launch's figures.
@@ -289,12 +292,19 @@ REQUIREMENTS: dict[str, Requirement] = {r.name: r for r in (
                 "stall_margin"),
     Requirement("rail_length", "rail_length", False, "m", 10.0, "rail length",
                 "max_rail_length"),
+    Requirement("rope_tension", "peak_rope_tension", False, "N", 1e4, "peak rope tension",
+                "max_rope_tension", optional=True),
+    Requirement("trolley_deceleration", "peak_trolley_deceleration_g", False, "g", 10.0,
+                "peak trolley deceleration after release", "max_trolley_deceleration",
+                optional=True),
 )}
+#: the requirements every NLP has (the rail's with no limit when none is set)
+CORE_REQUIREMENTS = tuple(n for n, r in REQUIREMENTS.items() if not r.optional)
 
 
-def scaled_violation(slacks) -> float:
-    """The requirement violation of a slack vector (in `REQUIREMENTS` order), each scaled."""
-    return sum(s / r.scale for s, r in zip(slacks, REQUIREMENTS.values()))
+def scaled_violation(slacks, names=CORE_REQUIREMENTS) -> float:
+    """The requirement violation of slacks (of the requirements ``names``), each scaled."""
+    return sum(s / REQUIREMENTS[n].scale for s, n in zip(slacks, names))
 
 
 # -- figures of a launch, as sweep columns and report rows -------------------------------
