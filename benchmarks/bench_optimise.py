@@ -65,8 +65,7 @@ def main() -> None:
 
     space = opt_module.DesignSpace.of(problem)
     p0 = parameter_values(problem.launcher)
-    params = nlp.parameters(p0, space.scale, optimiser._settings(
-        problem, problem.optimisation.search, first.search.objective_scale, 1.0))
+    params = opt_module.nlp_parameters(nlp, problem, space, first.search.objective_scale)
     n = first.design["cord_count"]
     fixed = nlp.bounds(*space.fixing("cord_count", n), space.scale)
     free = nlp.bounds(space.lower, space.upper, space.scale)

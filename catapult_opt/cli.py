@@ -95,7 +95,27 @@ def cmd_optimise(args) -> int:
                                        "and optimise.variables (see the README)"])
     result = optimise(problem)
     print(optimisation_report(result))
-    _write_json(args.json, result.to_dict())
+    data = result.to_dict()
+    if result.feasible:
+        from .advice import Advisor
+        from .report import advice_lines
+
+        advisor = Advisor(result)
+        binding = advisor.binding_limits()
+        sensitivities = advisor.sensitivities() if args.sensitivities else None
+        print("\n".join(advice_lines(binding, sensitivities, problem.optimisation.objective)))
+        data["binding_limits"] = [b.to_dict() for b in binding]
+        if sensitivities is not None:
+            data["sensitivities"] = [s.to_dict() for s in sensitivities]
+    elif not result.feasible_counts:  # infeasible: what to change, knob by knob
+        from .repair import repairs
+
+        advice = repairs(problem)
+        print("\nWhat to change (each knob alone, the smallest change that gives a verified "
+              "optimum; smallest relative change first)")
+        print("\n".join(f"  {r.text}" for r in advice))
+        data["repairs"] = [r.to_dict() for r in advice]
+    _write_json(args.json, data)
     if args.design and result.feasible:
         write_atomic(args.design, problem_yaml(
             result.design_problem(),
@@ -111,6 +131,11 @@ def cmd_optimise(args) -> int:
         if "cords.count" in o.variables:
             files.append(count_figure(result.feasible_counts, o.variables["cords.count"],
                                       o.objective, Path(args.plots) / "cord_counts.png"))
+        if result.feasible and args.sensitivities:
+            from .advice_plots import tornado_figure
+
+            files.append(tornado_figure(sensitivities, o.objective, problem.name,
+                                        Path(args.plots) / "tornado.png"))
         print(f"wrote {len(files)} figures to {args.plots}")
     return 0 if result.feasible else 1
 
@@ -184,6 +209,9 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--plots", metavar="DIR", help="write figures of the verified optimum")
     opt.add_argument("--design", metavar="OUT", help="write the optimum as a problem file, "
                      "to re-check with simulate")
+    opt.add_argument("--sensitivities", action="store_true",
+                     help="the objective's sensitivity to every input (table, JSON, tornado "
+                     "plot with --plots)")
     opt.set_defaults(run=cmd_optimise)
     cmp = sub.add_parser("compare", help="the paper's model beside the full one, with what "
                          "each correction contributes")

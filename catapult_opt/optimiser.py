@@ -19,7 +19,7 @@ import numpy as np
 
 from .dynamics import parameter_values
 from .errors import ProblemError
-from .performance import simulator_for
+from .performance import evaluate, simulator_for
 from .problem import Problem
 from .scenarios import problems as scenario_problems
 from .settings import SearchSettings, ShootingGrid
@@ -137,6 +137,21 @@ class OptimisationResult:
     diagnosis: list[str] = field(default_factory=list)
     solution: Solution | None = None
     search: Search | None = None
+    simulator: Simulator | None = field(default=None, repr=False, compare=False)
+    _loads: dict | None = field(default=None, repr=False, compare=False)
+
+    def loads(self) -> dict:
+        """Scenario name -> the loads of the design's launch there, simulated to rest.
+
+        One name, ``nominal``, without scenarios.  Simulated on first use.
+        """
+        if self._loads is None:
+            simulator = self.simulator or simulator_for(self.problem)
+            self._loads = {}
+            for name, case in scenario_problems(self.design_problem()):
+                p = parameter_values(case.launcher)
+                self._loads[name] = evaluate(simulator.run(p), case, p, loads=True).loads
+        return self._loads
 
     @property
     def failed_counts(self) -> dict:
@@ -172,6 +187,8 @@ class OptimisationResult:
             "binding": [{"scenario": case, "requirement": req, "margin": margin}
                         for case, req, margin in self.verified.binding(o.verify_tolerance)]
             if self.verified else [],
+            "loads": {name: v.to_dict() for name, v in self.loads().items()}
+            if self.feasible else None,
             "solver": self.solver, "diagnosis": self.diagnosis,
         }
 
@@ -242,19 +259,6 @@ class Optimiser:
         return self._simulators[key]
 
     # -- one structure ---------------------------------------------------------
-    @staticmethod
-    def _settings(problem: Problem, search: SearchSettings, objective_scale: float,
-                  weight: float) -> dict:
-        """The NLP's settings by name: a scenario's requirements, the objective's weighting."""
-        uav = problem.launcher.uav
-        req = asdict(problem.requirements)
-        for key in ("max_rail_length", "max_rope_tension", "max_trolley_deceleration"):
-            req[key] = req[key] or NO_LIMIT
-        return {**req, "stall_speed": uav.stall_speed or 0.0,
-                "max_lift_coefficient": uav.max_lift_coefficient or 1.0,
-                "objective_scale": objective_scale, "objective_weight": weight,
-                "slack_weight": search.slack_weight, "count_weight": 0.0}
-
     def _solve(self, ctx: SearchContext, parameters: NlpParameters, bounds,
                warm: Solution | None = None) -> Solution:
         """Solve from ``warm`` (a neighbouring solution) or cold.
@@ -378,7 +382,8 @@ class Optimiser:
         while True:
             structure = Structure(problem.fidelity, space.free, o.objective.text,
                                   problem.launcher.uav.stall_speed is None, grid, settings.ipopt,
-                                  len(cases), o.worst, nlp_requirements(cases))
+                                  len(cases), o.worst, nlp_requirements(cases),
+                                  o.anchor[0] if o.anchor else None)
             if warm is not None and (warm.search is None or warm.search.structure != structure):
                 warm = None
             built = structure not in _NLPS
@@ -387,12 +392,12 @@ class Optimiser:
             cold = ColdStart(nlp, simulator, p0, space.scale)
             if warm is not None:
                 scale = warm.search.objective_scale
+            elif o.anchor is not None:  # a change of the order of the variable's own scale
+                scale = 1.0
             else:
-                probe = nlp.parameters(p0, space.scale, [self._settings(c, settings, 1.0, 1.0)
-                                                          for _, c in cases])
+                probe = nlp_parameters(nlp, problem, space, 1.0)
                 scale = max(abs(o.value(nlp.figures(cold.w0(), probe))), 1e-3)
-            parameters = nlp.parameters(p0, space.scale, [self._settings(c, settings, scale, 1.0)
-                                                          for _, c in cases])
+            parameters = nlp_parameters(nlp, problem, space, scale)
             ctx = SearchContext(problem, cases, space, nlp, parameters, cold, simulator,
                                 settings)
             search = self._search(ctx, warm.search if warm is not None else None)
@@ -419,7 +424,7 @@ class Optimiser:
         return OptimisationResult(
             problem, design_of(sol.figures), o.value(sol.figures),
             sol.figures["rail_length_needed"], check.ok, counts,
-            check, stats, [] if check.ok else check.problems, sol, search)
+            check, stats, [] if check.ok else check.problems, sol, search, simulator)
 
     def _back_off(self, ctx: SearchContext, best: CountResult, check: Verification):
         """Move each limit the simulation misses inward by a multiple of the shortfall.
@@ -464,7 +469,7 @@ class Optimiser:
         return OptimisationResult(ctx.problem, design_of(sol.figures),
                                   ctx.problem.optimisation.value(sol.figures),
                                   sol.figures["rail_length_needed"], False, {}, check, stats,
-                                  lines, sol, search)
+                                  lines, sol, search, ctx.simulator)
 
 
 class ColdStart:
@@ -488,6 +493,27 @@ class ColdStart:
         """A straight-line guess through the phases, independent of any simulation."""
         nlp, _, p0, scale = self._args
         return nlp.initial_guess([None] * len(p0), p0, scale)
+
+
+def nlp_settings(problem: Problem, objective_scale: float, weight: float = 1.0) -> dict:
+    """The NLP's settings by name: a scenario's requirements, the objective's weighting."""
+    uav = problem.launcher.uav
+    req = asdict(problem.requirements)
+    for key in ("max_rail_length", "max_rope_tension", "max_trolley_deceleration"):
+        req[key] = req[key] or NO_LIMIT
+    return {**req, "stall_speed": uav.stall_speed or 0.0,
+            "max_lift_coefficient": uav.max_lift_coefficient or 1.0,
+            "objective_scale": objective_scale, "objective_weight": weight,
+            "slack_weight": problem.optimisation.search.slack_weight, "count_weight": 0.0,
+            "anchor": problem.optimisation.anchor[1] if problem.optimisation.anchor else 0.0}
+
+
+def nlp_parameters(nlp: LaunchNLP, problem: Problem, space: DesignSpace,
+                   objective_scale: float) -> NlpParameters:
+    """The parameters of ``problem``'s NLP: every scenario's model and requirements."""
+    cases = scenario_problems(problem)
+    return nlp.parameters([parameter_values(c.launcher) for _, c in cases], space.scale,
+                          [nlp_settings(c, objective_scale) for _, c in cases])
 
 
 def nlp_requirements(cases: list) -> tuple[str, ...]:

@@ -49,6 +49,11 @@ class OptimisationSettings:
         The shooting grid the search starts on.
     search : SearchSettings
         Verification tolerance, refinements, penalty and solver settings.
+    worst : bool
+        With scenarios, the objective is the worst scenario's.
+    anchor : tuple of (str, float) or None
+        For the objective ``minimise change`` (repair advice): the design
+        variable's parameter and the value (SI) its change is measured from.
     """
 
     objective: Objective
@@ -56,6 +61,7 @@ class OptimisationSettings:
     grid: ShootingGrid = field(default_factory=ShootingGrid)
     search: SearchSettings = field(default_factory=SearchSettings)
     worst: bool = False
+    anchor: tuple | None = None
 
     @property
     def verify_tolerance(self) -> float:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict
 
+import numpy as np
+
 from .performance import Performance
 from .problem import Problem
 from .vocabulary import DESIGN_VARIABLES, REQUIREMENTS
@@ -47,6 +49,20 @@ def requirement_lines(perf: Performance, problem: Problem, tolerance: float = 0.
     return lines
 
 
+def loads_lines(loads: dict) -> list[str]:
+    """The loads the structure must carry; with scenarios, the largest and where."""
+    from .loads import LOAD_FIGURES
+
+    cases = {k: v for k, v in loads.items() if v is not None}
+    lines = []
+    for key, (unit, label) in LOAD_FIGURES.items():
+        values = {name: getattr(v, key) for name, v in cases.items()}
+        where = max(values, key=lambda n: values[n] if values[n] == values[n] else -np.inf)
+        text = f"  {label:<46} {_fmt(values[where], '12.1f')} {unit}"
+        lines.append(text + (f"  ({where})" if len(cases) > 1 else ""))
+    return lines
+
+
 def simulation_report(problem: Problem, perf: Performance) -> str:
     """The short report of `catapult-opt simulate`."""
     lines = [f"{problem.name}  (fidelity: {problem.fidelity})", "", "Launch"]
@@ -70,6 +86,9 @@ def simulation_report(problem: Problem, perf: Performance) -> str:
                   f"  {'':<6} {'residual of the balance':<26} {e['residual']:>12.3g}"
                   f"  ({e['residual_relative']:.2e} of A_C + A_T)",
                   f"  efficiency eta = E_KF / (A_C + A_T) = {perf.energy.efficiency:.4f}"]
+    if perf.loads is not None:
+        lines += ["", f"Loads on the structure (to {perf.loads.until})"]
+        lines += loads_lines({"nominal": perf.loads})
     lines += ["", "Requirements"] + requirement_lines(perf, problem)
     verdict = "all requirements hold" if perf.feasible else "REQUIREMENTS NOT MET"
     return "\n".join(lines + ["", verdict])
@@ -146,6 +165,10 @@ def optimisation_report(result) -> str:
         else:
             lines += ["", "Requirements, from the simulation"] + requirement_lines(
                 perf, problem, tol)
+    if result.feasible:
+        lines += ["", "Loads on the structure (the optimum simulated to rest"
+                      + (", the largest over the scenarios)" if problem.scenarios else ")")]
+        lines += loads_lines(result.loads())
     if result.diagnosis:
         lines += ["", "Diagnosis"] + [f"  {line}" for line in result.diagnosis]
     s = result.solver
@@ -180,6 +203,25 @@ def scenario_lines(result, tolerance: float) -> list[str]:
             f"{REQUIREMENTS[req].label} in {case!r} (margin {margin:+.3g} "
             f"{REQUIREMENTS[req].unit})" for case, req, margin in binding))
     lines.append(f"  rail needed by the longest launch: {check.rail_length:.4f} m")
+    return lines
+
+
+def advice_lines(binding: list, sensitivities: list | None, objective) -> list[str]:
+    """What binds and what each input is worth, for the optimisation report."""
+    lines = ["", "What binds (the multiplier's estimate; the NLP re-solved with the limit "
+                 "moved)"]
+    lines += [f"  {b.text}" for b in binding] or ["  nothing: no requirement or bound is "
+                                                  "active at the optimum"]
+    if sensitivities is not None:
+        lines += ["", f"Sensitivities of the optimum ({objective.label}, {objective.unit}): "
+                      "envelope theorem on the NLP's Lagrangian, at the optimum's cord count",
+                  f"  {'input':<34} {'value':>11} {'unit':<7} {'d objective/d input':>20} "
+                  f"{'elasticity':>10}"]
+        for s in sensitivities:
+            lines.append(f"  {s.path:<34} {s.value:>11.5g} {s.unit:<7} {s.derivative:>+20.4e} "
+                         f"{_fmt(s.elasticity, '>+10.4f')}")
+            if s.switch:
+                lines.append(f"  {'':<34} {s.switch}")
     return lines
 
 

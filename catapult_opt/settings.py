@@ -92,6 +92,9 @@ class IpoptSettings:
     def options(self, warm: bool) -> dict:
         """The CasADi ``nlpsol`` options of a cold or a warm-started solve."""
         opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                # a trial point outside the model's domain is IPOPT's to handle (it backs
+                # off); CasADi's warning about it would only alarm the user
+                "show_eval_warnings": False,
                 "ipopt.tol": self.tolerance, "ipopt.acceptable_tol": self.acceptable_tolerance,
                 "ipopt.max_iter": self.max_iterations, "ipopt.mu_strategy": "adaptive",
                 # IPOPT relaxes the bounds by 1e-8; the solve puts the answer back inside

@@ -36,14 +36,15 @@ from .dynamics import FORCES, PARAMETERS, Dynamics, Params, moving_mass, start_p
 from .energy import efficiency_of, supplied_by
 from .phases import LAUNCH_SEQUENCE, STATE, launch_end, one_way
 from .settings import IpoptSettings, ShootingGrid
-from .vocabulary import CORE_REQUIREMENTS, OBJECTIVES, REQUIREMENTS, scaled_violation
+from .vocabulary import CHANGE, CORE_REQUIREMENTS, OBJECTIVES, REQUIREMENTS, scaled_violation
 
 #: the numbers of an NLP beside the model parameters and the design scales: per scenario ...
 CASE_SETTINGS = ("max_acceleration", "stall_margin", "stall_speed", "max_lift_coefficient",
                  "max_rail_length", *(f"tighten.{name}" for name in REQUIREMENTS),
                  "max_rope_tension", "max_trolley_deceleration")
 #: ... and shared by all scenarios
-SHARED_SETTINGS = ("objective_scale", "objective_weight", "slack_weight", "count_weight")
+SHARED_SETTINGS = ("objective_scale", "objective_weight", "slack_weight", "count_weight",
+                   "anchor")
 SETTINGS = (*CASE_SETTINGS[:5], *SHARED_SETTINGS, *CASE_SETTINGS[5:])
 #: the rail limit the NLP sees when the problem sets none, m
 NO_LIMIT = 1e6
@@ -75,6 +76,9 @@ class Structure:
     requirements : tuple of str
         The requirements the NLP holds (`vocabulary.REQUIREMENTS`): the core
         ones, and the optional ones the problem sets.
+    anchor : str or None
+        With the objective ``minimise change``: the free parameter whose
+        distance from the setting ``anchor`` (SI) is minimised.
     """
 
     fidelity: str
@@ -86,6 +90,7 @@ class Structure:
     scenarios: int = 1
     worst: bool = False
     requirements: tuple[str, ...] = CORE_REQUIREMENTS
+    anchor: str | None = None
 
 
 class NlpParameters:
@@ -196,7 +201,8 @@ class LaunchNLP:
     def __init__(self, structure: Structure):
         t0 = time.perf_counter()
         self.structure = structure
-        self.objective = OBJECTIVES[structure.objective]
+        self.objective = (CHANGE if structure.objective == CHANGE.text
+                          else OBJECTIVES[structure.objective])
         self.dynamics = Dynamics(structure.fidelity)
         # the supplied work W is a state only when the efficiency is wanted
         self.n_states = 3 if self.objective.figure == "efficiency" else 2
@@ -205,6 +211,7 @@ class LaunchNLP:
         self._size = 0
         self._build()
         self._solvers: dict[bool, ca.Function] = {}
+        self._lagrangian: ca.Function | None = None
         self._bounds: dict[tuple, Bounds] = {}
         self._solver(warm=False)
         self.build_time = time.perf_counter() - t0
@@ -306,6 +313,10 @@ class LaunchNLP:
                                         s.requirements)
 
         objective = self.objective
+        if s.anchor is not None:
+            j = s.free.index(s.anchor)
+            for figures in cases:
+                figures["change"] = (design[j] - named["anchor"] / named[f"scale.{s.anchor}"])**2
         if s.worst:  # epigraph: minimise t with sense * value <= t in every scenario
             t = self._block("epigraph", 1)
             decisions.append(t)
@@ -391,6 +402,21 @@ class LaunchNLP:
         figures.update(highest=ca.mmax(ca.fabs(a_nodes)), parameters=p_vec)
         return figures, [durations, *states, slack, peak], slack
 
+    def lagrangian_gradient(self, sol: Solution) -> NlpParameters:
+        """dL/dp at a solution, L = f + lam_g' g: each parameter's effect on the optimum.
+
+        By the envelope theorem this is the derivative of the optimal objective
+        (in the NLP's scaling) with respect to each parameter, the active set
+        held; built on first use.
+        """
+        if self._lagrangian is None:
+            lam = self.SYM.sym("lam_g", self.nlp["g"].numel())
+            lagrangian = self.nlp["f"] + ca.dot(lam, self.nlp["g"])
+            self._lagrangian = ca.Function("dLdp", [self.nlp["x"], lam, self.nlp["p"]],
+                                           [ca.gradient(lagrangian, self.nlp["p"])])
+        out = self._lagrangian(sol.w, sol.lam_g, sol.parameters.dm())
+        return NlpParameters(self.parameter_names, np.asarray(out).ravel())
+
     def _solver(self, warm: bool) -> ca.Function:
         if warm not in self._solvers:
             opts = self.structure.ipopt.options(warm)
@@ -466,6 +492,11 @@ class LaunchNLP:
             figures["parameters"] = row[len(names):]
             figures.update(zip(PARAMETERS, map(float, row[len(names):])))
             cases.append(figures)
+        if self.structure.anchor is not None:
+            name = self.structure.anchor
+            change = ((cases[0][name] - parameters["anchor"]) / parameters[f"scale.{name}"])**2
+            for figures in cases:
+                figures["change"] = change
         nominal = dict(cases[0])
         nominal["scenarios"] = cases
         nominal["rail_length_needed"] = max(c["rail_length"] for c in cases)

@@ -189,7 +189,11 @@ OBJECTIVES: dict[str, Objective] = {o.text: o for o in (
     Objective("maximise efficiency", "efficiency", True, "-", "highest efficiency"),
     Objective("minimise peak_acceleration", "peak_acceleration_g", False, "g",
               "lowest peak acceleration"),
+    Objective("maximise release_speed", "release_speed", True, "m/s", "fastest release"),
 )}
+#: the repair advice's objective: the smallest change of one design variable from an
+#: anchor, ((x - anchor) / scale)^2; not offered in problem files
+CHANGE = Objective("minimise change", "change", False, "-", "smallest change")
 
 
 # -- requirements -----------------------------------------------------------------------
