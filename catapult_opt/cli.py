@@ -67,7 +67,6 @@ def _write_json(path: str | None, data: dict) -> None:
 
 def cmd_simulate(args) -> int:
     from .performance import simulate
-    from .plots import launch_figures
     from .report import simulation_report
 
     _, problem = _problem(args, args.json)
@@ -76,6 +75,8 @@ def cmd_simulate(args) -> int:
     _write_json(args.json, {"problem": problem.name, "fidelity": problem.fidelity,
                             **perf.to_dict()})
     if args.plots:
+        from .plots import launch_figures  # matplotlib takes half a second to import
+
         files = launch_figures(trajectory, problem.launcher.cords.model, args.plots,
                                problem.requirements.max_acceleration)
         print(f"wrote {len(files)} figures to {args.plots}")
@@ -86,7 +87,6 @@ def cmd_optimise(args) -> int:
     from .files import write_atomic
     from .optimiser import optimise
     from .performance import simulator_for
-    from .plots import count_figure, launch_figures
     from .report import optimisation_report, problem_yaml
 
     path, problem = _problem(args, args.json, args.design)
@@ -123,6 +123,8 @@ def cmd_optimise(args) -> int:
             f"from {path.name}; re-check it with: catapult-opt simulate {args.design}"))
         print(f"wrote {args.design}")
     if args.plots and result.solution is not None:
+        from .plots import count_figure, launch_figures  # matplotlib: half a second
+
         o = problem.optimisation
         # the verification stops at the farthest point; the figures go on to rest
         trajectory = simulator_for(problem).run(result.solution.figures["parameters"])
@@ -154,7 +156,6 @@ def cmd_sweep(args) -> int:
     from .errors import GridError, SweepError
     from .report import sweep_report
     from .sweep_grid import parse_vary
-    from .sweep_plots import sweep_figures
     from .sweeps import sweep
 
     if args.resume and not args.csv:
@@ -187,6 +188,8 @@ def cmd_sweep(args) -> int:
         result.write_json(args.json)
         print(f"wrote {args.json}")
     if args.plots:
+        from .sweep_plots import sweep_figures  # matplotlib: half a second
+
         files = sweep_figures(result, args.plots)
         print(f"wrote {len(files)} figures to {args.plots}")
     return 0 if result.ok else 1

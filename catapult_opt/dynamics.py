@@ -392,38 +392,38 @@ class Dynamics:
         self._p = ca.SX.sym("p", len(PARAMETERS))
         self._cache: dict = {}
 
-    def _build(self, mode: Mode) -> tuple[ca.Function, ca.Function]:
-        if mode not in self._cache:
+    def _build(self, mode: Mode, kind: str) -> ca.Function:
+        """One of the mode's functions, built on first use: "rhs", "power", "loads", "forces"."""
+        key = (mode, kind)
+        if key not in self._cache:
             x, v = self._y[0], self._y[1]
             p = Params(self._p)
-            f = forces(x, v, p, mode, self.fidelity)
-            a = acceleration(x, v, p, mode, self.fidelity)
-            rhs = ca.Function("rhs", [self._y, self._p], [ca.vertcat(v, a)])
-            power = ca.Function("power", [self._y, self._p],
-                                [ca.vertcat(*[f[name] * v for name in FORCES])])
-            load = loads(x, v, p, mode, self.fidelity)
-            structure = ca.Function("loads", [self._y, self._p],
-                                    [ca.vertcat(*[load[name] for name in LOADS])])
-            each = ca.Function("forces", [self._y, self._p],
-                               [ca.vertcat(*[f[name] for name in FORCES])])
-            self._cache[mode] = (rhs, power, structure, each)
-        return self._cache[mode]
-
-    def forces(self, mode: Mode) -> ca.Function:
-        """``[x, v], p -> `` each force of `FORCES` on the trolley in N, for one mode."""
-        return self._build(mode)[3]
-
-    def loads(self, mode: Mode) -> ca.Function:
-        """``[x, v], p -> `` each load of `LOADS`, in that order, for one mode."""
-        return self._build(mode)[2]
+            if kind == "rhs":
+                out = ca.vertcat(v, acceleration(x, v, p, mode, self.fidelity))
+            elif kind == "loads":
+                load = loads(x, v, p, mode, self.fidelity)
+                out = ca.vertcat(*[load[name] for name in LOADS])
+            else:
+                f = forces(x, v, p, mode, self.fidelity)
+                out = ca.vertcat(*[f[name] * (v if kind == "power" else 1) for name in FORCES])
+            self._cache[key] = ca.Function(kind, [self._y, self._p], [out])
+        return self._cache[key]
 
     def rhs(self, mode: Mode) -> ca.Function:
         """``[x, v], p -> [v, a]`` for one mode."""
-        return self._build(mode)[0]
+        return self._build(mode, "rhs")
 
     def power(self, mode: Mode) -> ca.Function:
         """``[x, v], p -> F_i v`` for every force of `FORCES`, in W."""
-        return self._build(mode)[1]
+        return self._build(mode, "power")
+
+    def loads(self, mode: Mode) -> ca.Function:
+        """``[x, v], p -> `` each load of `LOADS`, in that order, for one mode."""
+        return self._build(mode, "loads")
+
+    def forces(self, mode: Mode) -> ca.Function:
+        """``[x, v], p -> `` each force of `FORCES` on the trolley in N, for one mode."""
+        return self._build(mode, "forces")
 
     def rhs_at(self, mode: Mode, y: np.ndarray, p: np.ndarray, what: str = "rhs"
                ) -> np.ndarray:

@@ -93,6 +93,12 @@ class Search:
     structure: Structure | None = None
     grid: ShootingGrid | None = None
     objective_scale: float = 1.0
+    #: the cord count's bounds, (min, max)
+    count_bounds: tuple = ()
+    #: the count set came from a certificate (frontier and other counts not solved)
+    certified: bool = False
+    #: a prediction of the next point's count set (see `continuation.Certificate`)
+    certificate: object = None
 
     @property
     def converged(self) -> bool:
@@ -304,8 +310,12 @@ class Optimiser:
             relaxed = self._solve(ctx, parameters, bounds, warm and warm.relaxed)
             n = ctx.problem.launcher.cords.count
             return Search(relaxed, [self._classify(ctx, n, relaxed)])
-        relaxed = None if warm is not None else self._solve(ctx, parameters, bounds)
         lo, hi = int(space.lower["cord_count"]), int(space.upper["cord_count"])
+        if warm is not None and warm.certificate is not None:
+            certified = self._certified(ctx, warm, lo, hi)
+            if certified is not None:
+                return certified
+        relaxed = None if warm is not None else self._solve(ctx, parameters, bounds)
         j = space.free.index("cord_count")
         frontier = {}
         for sense in (1, -1):
@@ -346,7 +356,53 @@ class Optimiser:
             if sol.success:
                 done[n] = sol
             results.append(self._classify(ctx, n, sol))
-        return Search(relaxed, sorted(results, key=lambda r: r.count), frontier=frontier)
+        return Search(relaxed, sorted(results, key=lambda r: r.count), frontier=frontier,
+                      count_bounds=(lo, hi))
+
+    def _certified(self, ctx: SearchContext, warm: Search, lo: int, hi: int) -> Search | None:
+        """The count search from a certificate: only the predicted best count solved.
+
+        None when the certificate does not single out the count set and the
+        best count, or the best count's solve does not land in its predicted
+        band: the exact search then runs.
+        """
+        from .continuation import SAFETY
+
+        cert, sense = warm.certificate, ctx.problem.optimisation.objective.sense
+        ends = []
+        for end, rounding in ((1, math.ceil), (-1, math.floor)):
+            e = cert.ends.get(end)
+            if e == "bound":
+                ends.append(lo if end == 1 else hi)
+                continue
+            if e is None:
+                return None
+            low, high = (rounding(e.value + k * SAFETY * e.error + end * 1e-6)
+                         for k in (-1, 1))
+            if low != high:
+                return None
+            ends.append(min(hi, max(lo, low)))
+        counts = range(ends[0], ends[1] + 1)
+        if not counts or any(n not in cert.objectives for n in counts):
+            return None
+        band = {n: cert.objectives[n] for n in counts}
+        best = min(counts, key=lambda n: sense * band[n].value)
+        b = band[best]
+        for n in counts:
+            if n != best and not sense * (band[n].value - b.value) > SAFETY * (
+                    band[n].error + b.error):
+                return None
+        previous = {r.count: r.solution for r in warm.counts if r.solution is not None}
+        sol = self._solve(ctx, ctx.parameters, ctx.bounds(best), previous.get(best))
+        value = ctx.problem.optimisation.value(sol.figures) if sol.success else math.nan
+        if not (ctx.feasible(sol) and abs(value - b.value) <= SAFETY * b.error
+                + 1e-9 * max(abs(value), 1.0)):
+            return None
+        results = [CountResult(n, previous.get(n), False) for n in range(lo, hi + 1)
+                   if n != best]
+        results.append(CountResult(best, sol, True))
+        return Search(None, sorted(results, key=lambda r: r.count), frontier=warm.frontier,
+                      count_bounds=(lo, hi), certified=True)
 
     @staticmethod
     def _classify(ctx: SearchContext, count: int, sol: Solution) -> CountResult:

@@ -28,7 +28,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from .continuation import DEGREE, positions_on_line, predicted
+from .continuation import SweepMemory
 from .errors import GridError, ProblemError, SweepError
 from .files import write_atomic
 from .problem import Problem, from_dict, load_problem
@@ -70,7 +70,7 @@ class PointSolver:
         self.optimiser = Optimiser()
         self.tag = digest(self.base, task)
         self.warm = None     # the last converged result of this run
-        self.history = []    # (values, result) of the last converged results, oldest first
+        self.memory = SweepMemory()  # warm starts and certified count sets along the run
 
     def solve(self, point: int, values: dict, problem: Problem | None = None) -> dict:
         """The row of one grid point (``problem``: the point's problem, if built already)."""
@@ -97,20 +97,12 @@ class PointSolver:
                 "iterations": 0, "solve_time": 0.0, "start": "-",
                 "message": perf.failure or ""}
 
-    def _warm_start(self, values: dict):
-        """The last converged result, moved on along the sweep where it goes straight on."""
-        for k in range(len(self.history), 1, -1):  # the longest run on one line
-            t = positions_on_line([v for v, _ in self.history[-k:]], values)
-            if t is not None:
-                return predicted([r for _, r in self.history[-k:]], t[:-1], t[-1])
-        return self.warm
-
     def _optimise(self, problem: Problem, values: dict) -> dict:
         attempts = []
         starts = [self.warm, None] if self.warm is not None else [None]
         for warm in starts:
             try:
-                start = self._warm_start(values) if warm is not None else None
+                start = self.memory.warm_start(values) if warm is not None else None
                 result = self.optimiser.optimise(problem, warm=start)
             except Exception as err:  # a point that breaks must not end the sweep
                 attempts.append((warm, None, f"{type(err).__name__}: {err}"))
@@ -131,7 +123,7 @@ class PointSolver:
                     "message": message, **counts}
         if result.feasible or _infeasible(result):
             self.warm = result
-            self.history = [*self.history[-DEGREE:], (values, result)]
+            self.memory.record(values, result)
         status = ("optimal" if result.feasible else "unverified" if result.feasible_counts
                   else "infeasible")
         perf = result.verified.performance if result.verified is not None else None

@@ -82,3 +82,40 @@ def test_infeasible_points_are_confirmed_cold_once_then_chain_warm(min_rail):
             assert row["release_speed"] == pytest.approx(
                 single.verified.performance.release_speed, rel=1e-6)
             assert row["message"] == "; ".join(single.diagnosis)
+
+
+def test_certified_count_sets_give_the_exact_search_answer_point_by_point():
+    """150-178 kg in 40 steps: most points solve one count; each equals a cold exact search."""
+    problem = catapult_opt.load_problem("paper_min_rail")
+    masses = [150.0 + 28.0 * k / 39 for k in range(40)]
+    table = sweep(problem, {"uav.mass": masses})
+    certified = sum(row["solves"] == 1 for row in table.rows)
+    assert certified >= 20, certified
+    counts = set()
+    for row in table.rows:
+        single = Optimiser().optimise(problem.with_values({"uav.mass": row["uav.mass"]}))
+        assert row["verified"] is single.feasible is True
+        assert row["design.cord_count"] == single.design["cord_count"], row["uav.mass"]
+        assert row["objective"] == pytest.approx(single.objective, rel=REL)
+        counts.add(row["design.cord_count"])
+    assert counts == {18, 19, 20}   # the best count switches twice along the way
+
+
+def test_a_wrong_certificate_falls_back_to_the_exact_search():
+    from dataclasses import replace
+
+    from catapult_opt.continuation import Certificate, Estimate
+
+    problem = catapult_opt.load_problem("paper_min_rail").with_values({"uav.mass": 160.0})
+    optimiser = Optimiser()
+    exact = optimiser.optimise(problem)
+    n = exact.design["cord_count"]
+    # claims n cords are the best by far, with a rail 1 m shorter than it is
+    wrong = Certificate({1: "bound", -1: "bound"}, {
+        k: Estimate(exact.objective + (-1.0 if k == n else 5.0), 0.0) for k in range(1, 21)})
+    bad = replace(exact, search=replace(exact.search, certificate=wrong))
+    again = optimiser.optimise(problem, warm=bad)
+    assert again.search.certified is False          # the best count's solve missed its band
+    assert again.design["cord_count"] == n
+    assert again.objective == pytest.approx(exact.objective, rel=REL)
+    assert again.solver["solves"] > 1
