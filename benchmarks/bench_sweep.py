@@ -64,11 +64,76 @@ def peer_feasible(answer: dict, need: float, limit: float) -> bool:
             and answer["peak_acceleration_g"] <= limit * (1 + 1e-6))
 
 
+#: the peer as a user would first write it: looser tolerances than the strict peer above,
+#: and no cache shared by the objective and the constraints
+USER_RTOL, USER_FTOL = 1e-8, 1e-6
+
+
+def size_sweeps(runs: int, sizes: list[int]) -> None:
+    """The mass sweep of paper_min_rail, 150-178 kg, at several sizes, build included.
+
+    Each catapult_opt sweep starts without an NLP in memory (as a new process
+    would: the build, or the load from the disk cache, is timed), one worker.
+    The peer (solve_ivp RK45 with events at rtol 1e-8, SLSQP at ftol 1e-6, the
+    count relaxed and rounded up; the objective and each constraint simulate the
+    launch themselves) solves the points one after another.  The
+    two take turns size by size in each of ``runs`` rounds.  Every sweep
+    answer is then checked against a cold exact `optimise` of its point.
+    """
+    problem = catapult_opt.load_problem("paper_min_rail")
+    grids = {n: [float(m) for m in np.linspace(150.0, 178.0, n)] for n in sizes}
+    ours, theirs, tables = {n: [] for n in sizes}, {n: [] for n in sizes}, {}
+    for _ in range(runs):
+        for n, masses in grids.items():
+            _NLPS.clear()
+            t, tables[n] = timed(lambda m=masses: catapult_opt.sweep(problem, {"uav.mass": m}),
+                                 1)
+            ours[n] += t
+            t, _ = timed(lambda m=masses: [solve_min_rail(
+                problem.with_values({"uav.mass": x}), rtol=USER_RTOL, atol=USER_RTOL,
+                ftol=USER_FTOL, memo=False) for x in m], 1)
+            theirs[n] += t
+    print(f"paper_min_rail, uav.mass = 150..178 kg, build included, one process; medians of "
+          f"{runs} rounds; peer: solve_ivp RK45 rtol {USER_RTOL:g}, SLSQP ftol {USER_FTOL:g}, "
+          "no shared cache")
+    print(f"  {'points':>6} {'catapult_opt':>22} {'ms/point':>9} {'peer':>22} {'ms/point':>9} "
+          f"{'ratio':>7} {'solves/pt':>9}")
+    for n in sizes:
+        a, b = statistics.median(ours[n]), statistics.median(theirs[n])
+        solves = statistics.mean(tables[n].column("solves"))
+        print(f"  {n:>6} {spread(ours[n]):>22} {a / n * 1e3:9.1f} {spread(theirs[n]):>22} "
+              f"{b / n * 1e3:9.1f} {b / a:6.1f}x {solves:9.2f}")
+    targets = {96: 20.0, 240: 30.0}
+    for n, target in targets.items():
+        if n in ours:
+            ratio = statistics.median(theirs[n]) / statistics.median(ours[n])
+            print(f"  target {target:g}x at {n} points: {'met' if ratio >= target else 'NOT met'}"
+                  f" ({ratio:.1f}x)")
+    worst, wrong = 0.0, 0
+    exact = catapult_opt.Optimiser()
+    for table in tables.values():
+        for row in table.rows:
+            single = exact.optimise(problem.with_values({"uav.mass": row["uav.mass"]}))
+            if row["verified"] != single.feasible or (single.feasible and row[
+                    "design.cord_count"] != single.design["cord_count"]):
+                wrong += 1
+                continue
+            if single.feasible:
+                worst = max(worst, abs(row["objective"] - single.objective) / single.objective)
+    print(f"  against the exact search point by point: {wrong} count disagreements, objective "
+          f"within {worst:.1e} (demanded 1e-6)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--points", type=int, default=36)
+    ap.add_argument("--sizes", default="24,96,240",
+                    help="point counts of the build-included mass sweeps (empty: skip them)")
     args = ap.parse_args()
+    if args.sizes:
+        size_sweeps(args.runs, [int(n) for n in args.sizes.split(",")])
+        print()
     problem = catapult_opt.load_problem("paper_min_rail")
     masses = [float(m) for m in np.linspace(120.0, 190.0, args.points)]
     vary = {"uav.mass": masses}

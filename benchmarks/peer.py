@@ -14,13 +14,15 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize
 
-RTOL, ATOL = 1e-10, 1e-10
+RTOL, ATOL = 1e-10, 1e-10   # the strict peer's integration tolerances
+FTOL = 1e-10                 # and its SLSQP tolerance
 
 
 class PaperCatapult:
     """Eq. (32) of the paper in numpy, for one launcher (from a catapult_opt Problem)."""
 
-    def __init__(self, problem):
+    def __init__(self, problem, rtol: float = RTOL, atol: float = ATOL):
+        self.rtol, self.atol = rtol, atol
         launcher = problem.launcher
         u, c, k, e = launcher.uav, launcher.catapult, launcher.cords, launcher.environment
         s = k.model.reference_length / k.free_length  # equal strain: the curve scaled
@@ -56,7 +58,7 @@ class PaperCatapult:
             event.terminal = True
             sol = solve_ivp(lambda t, y: [y[1], self.accel(y[0], y[1], n, brake, aboard)],
                             (t0, t0 + 5.0), y0, method="RK45", events=event,
-                            rtol=RTOL, atol=ATOL)
+                            rtol=self.rtol, atol=self.atol)
             if not sol.t_events[0].size:
                 raise RuntimeError("event not reached")
             return sol, sol.t_events[0][0], sol.y_events[0][0]
@@ -79,14 +81,21 @@ class PaperCatapult:
 
 
 def solve_min_rail(problem, n_bounds=(1, 20), brake_bounds=(0.0, 4000.0),
-                   release_bounds=(-3.0, -0.5)):
-    """Shortest rail: SLSQP over (n, brake, release), n rounded up, re-solved."""
-    cat = PaperCatapult(problem)
+                   release_bounds=(-3.0, -0.5), rtol: float = RTOL, atol: float = ATOL,
+                   ftol: float = FTOL, memo: bool = True):
+    """Shortest rail: SLSQP over (n, brake, release), n rounded up, re-solved.
+
+    ``rtol``, ``atol``: solve_ivp's tolerances; ``ftol``: SLSQP's.  ``memo``: the
+    objective and the two constraints share one simulation per design (a careful
+    user's cache); without it each simulates the launch itself, as a first script
+    would.
+    """
+    cat = PaperCatapult(problem, rtol, atol)
     cache = {}
 
     def figures(n, brake, xr):
         key = (n, brake, xr)
-        if key not in cache:
+        if key not in cache or not memo:
             try:
                 cache[key] = cat.launch(n, brake, xr)
             except RuntimeError:  # the trolley stops before an event
@@ -97,7 +106,7 @@ def solve_min_rail(problem, n_bounds=(1, 20), brake_bounds=(0.0, 4000.0),
         cons = [{"type": "ineq", "fun": lambda z: figures(*unpack(z))[1] - cat.need},
                 {"type": "ineq", "fun": lambda z: cat.limit - figures(*unpack(z))[2]}]
         return minimize(lambda z: figures(*unpack(z))[0], z0, method="SLSQP", bounds=bounds,
-                        constraints=cons, options={"ftol": 1e-10, "maxiter": 200,
+                        constraints=cons, options={"ftol": ftol, "maxiter": 200,
                                                    "eps": 1e-7})
 
     c = problem.launcher.catapult
