@@ -67,7 +67,7 @@ def _write_json(path: str | None, data: dict) -> None:
 
 def cmd_simulate(args) -> int:
     from .performance import simulate
-    from .plots import launch_figures
+    from .plots import launch_caption, launch_figures
     from .report import simulation_report
 
     _, problem = _problem(args, args.json)
@@ -77,8 +77,9 @@ def cmd_simulate(args) -> int:
                             **perf.to_dict()})
     if args.plots:
         files = launch_figures(trajectory, problem.launcher.cords.model, args.plots,
-                               problem.requirements.max_acceleration)
-        print(f"wrote {len(files)} figures to {args.plots}")
+                               problem.requirements.max_acceleration,
+                               launch_caption(problem, perf))
+        print(f"wrote {len(files)} figures to {args.plots} (PNG and SVG)")
     return 0 if perf.feasible else 1
 
 
@@ -86,7 +87,7 @@ def cmd_optimise(args) -> int:
     from .files import write_atomic
     from .optimiser import optimise
     from .performance import simulator_for
-    from .plots import count_figure, launch_figures
+    from .plots import count_plot, launch_caption, launch_figures, save
     from .report import optimisation_report, problem_yaml
 
     path, problem = _problem(args, args.json, args.design)
@@ -106,12 +107,15 @@ def cmd_optimise(args) -> int:
         o = problem.optimisation
         # the verification stops at the farthest point; the figures go on to rest
         trajectory = simulator_for(problem).run(result.solution.figures["parameters"])
-        files = launch_figures(trajectory, problem.launcher.cords.model,
-                               args.plots, problem.requirements.max_acceleration)
+        caption = launch_caption(result.design_problem(),
+                                 result.verified.performance if result.verified else None)
+        files = launch_figures(trajectory, problem.launcher.cords.model, args.plots,
+                               problem.requirements.max_acceleration, caption)
         if "cords.count" in o.variables:
-            files.append(count_figure(result.feasible_counts, o.variables["cords.count"],
-                                      o.objective, Path(args.plots) / "cord_counts.png"))
-        print(f"wrote {len(files)} figures to {args.plots}")
+            files.append(save(count_plot(result.feasible_counts, o.variables["cords.count"],
+                                         o.objective, result.failed_counts, caption),
+                              Path(args.plots) / "cord_counts"))
+        print(f"wrote {len(files)} figures to {args.plots} (PNG and SVG)")
     return 0 if result.feasible else 1
 
 

@@ -376,6 +376,22 @@ class Dynamics:
         """``[x, v], p -> F_i v`` for every force of `FORCES`, in W."""
         return self._build(mode)[1]
 
+    def force_terms(self, mode: Mode) -> ca.Function:
+        """``[x, v], p -> [F_i for FORCES..., M(x), -M'(x) v^2 / 2]`` for one mode.
+
+        What the acceleration is made of, in N and kg:
+        x'' = (sum F_i - M'(x) v^2 / 2) / M(x).
+        """
+        key = ("terms", mode)
+        if key not in self._cache:
+            x, v = self._y[0], self._y[1]
+            p = Params(self._p)
+            f = forces(x, v, p, mode, self.fidelity)
+            m, dm = effective_mass(x, p, mode, self.fidelity)
+            self._cache[key] = ca.Function("terms", [self._y, self._p], [ca.vertcat(
+                *[f[name] for name in FORCES], m, -dm * v**2 / 2)])
+        return self._cache[key]
+
     def rhs_at(self, mode: Mode, y: np.ndarray, p: np.ndarray) -> np.ndarray:
         """``[v, a]`` (2 x N) at the N states ``y`` (2 x N), all in one mode.
 

@@ -55,6 +55,8 @@ class Trajectory:
     peak_aboard : float
         Largest |x''| in m/s^2 while the UAV is aboard, local maxima refined
         between samples.
+    modes : list of Mode
+        The `dynamics.Mode` each sample was integrated in.
     """
 
     t: np.ndarray
@@ -69,6 +71,7 @@ class Trajectory:
     start_position: float = 0.0
     gravity: float = 9.81
     peak_aboard: float = float("nan")
+    modes: list = field(default_factory=list)
 
     def event(self, kind: str) -> dict | None:
         """The first event of a kind (``"release"``, ``"farthest"``, ``"rest"``, ...)."""
@@ -100,22 +103,28 @@ class Simulator:
         self.samples_per_chunk = 50
         self._integrators: dict = {}
 
+    def _dae(self, mode) -> dict:
+        """The time-scaled motion of one mode and the power of each force, for CVODES."""
+        y = ca.SX.sym("y", 2)
+        p = ca.SX.sym("p", len(PARAMETERS))
+        duration = ca.SX.sym("duration")
+        return {"x": y, "p": ca.vertcat(p, duration),
+                "ode": duration * self.dynamics.rhs(mode)(y, p),
+                "quad": duration * self.dynamics.power(mode)(y, p)}
+
+    def _options(self) -> dict:
+        # Adams with functional iteration: the launch is not stiff, and it needs
+        # fewer steps than BDF and no Jacobian here
+        return {"abstol": self.tolerance, "reltol": self.tolerance,
+                "linear_multistep_method": "adams",
+                "nonlinear_solver_iteration": "functional",
+                "max_num_steps": 20000, "disable_internal_warnings": True,
+                "show_eval_warnings": False}
+
     def _integrator(self, segment: Segment) -> tuple[ca.Function, ca.Function]:
         mode = segment.mode
         if mode not in self._integrators:
-            y = ca.SX.sym("y", 2)
-            p = ca.SX.sym("p", len(PARAMETERS))
-            duration = ca.SX.sym("duration")
-            dae = {"x": y, "p": ca.vertcat(p, duration),
-                   "ode": duration * self.dynamics.rhs(mode)(y, p),
-                   "quad": duration * self.dynamics.power(mode)(y, p)}
-            # Adams with functional iteration: the launch is not stiff, and it needs
-            # fewer steps than BDF and no Jacobian here
-            opts = {"abstol": self.tolerance, "reltol": self.tolerance,
-                    "linear_multistep_method": "adams",
-                    "nonlinear_solver_iteration": "functional",
-                    "max_num_steps": 20000, "disable_internal_warnings": True,
-                    "show_eval_warnings": False}
+            dae, opts = self._dae(mode), self._options()
             grid = np.linspace(0, 1, self.samples_per_chunk + 1)[1:]
             scan = ca.integrator("scan", "cvodes", dae, 0.0, grid, opts)
             one = ca.integrator("one", "cvodes", dae, 0.0, 1.0, opts)
@@ -316,6 +325,51 @@ class Simulator:
                 fb = magnitude(b)
         return max(fa, fb, abs(tr.a[j]))
 
+    def dense(self, tr: Trajectory, p: np.ndarray, substeps: int) -> Trajectory:
+        """``tr`` with every output interval cut into ``substeps`` equal steps.
+
+        Each new sample is integrated from the sample that starts its interval,
+        in that sample's mode, so every sample of ``tr`` (events included) is
+        kept as it is; the accelerations come from the same right-hand side.
+        """
+        if substeps < 2 or len(tr.t) < 2:
+            return tr
+        args = _Parameters(np.asarray(p, dtype=float))
+        inner = np.linspace(0.0, 1.0, substeps + 1)[1:-1]
+        ts, ys, ws, modes, phases = [], [], [], [], []
+        for j in range(len(tr.t)):
+            ts.append([tr.t[j]])
+            ys.append(np.array([[tr.x[j]], [tr.v[j]]]))
+            ws.append(tr.work[j][:, None])
+            modes.append(tr.modes[j])
+            phases.append(tr.phase[j])
+            h = tr.t[j + 1] - tr.t[j] if j + 1 < len(tr.t) else 0.0
+            if h <= 0.0 or tr.modes[j + 1] != tr.modes[j]:
+                continue  # the end, or an event: the next sample starts another mode
+            out = self._fractions(tr.modes[j], inner)(x0=[tr.x[j], tr.v[j]], p=args.over(h))
+            ts.append(tr.t[j] + h * inner)
+            ys.append(np.asarray(out["xf"]))
+            ws.append(tr.work[j][:, None] + np.asarray(out["qf"]))
+            modes += [tr.modes[j]] * len(inner)
+            phases += [tr.phase[j]] * len(inner)
+        y = np.hstack(ys)
+        accel = np.empty(y.shape[1])
+        for mode in set(modes):
+            rows = np.array([m == mode for m in modes])
+            accel[rows] = self.dynamics.rhs_at(mode, y[:, rows], args.dm)[1]
+        return Trajectory(np.concatenate(ts), y[0], y[1], accel, phases,
+                          np.hstack(ws).T.copy(), np.array([m.aboard for m in modes]),
+                          tr.events, tr.failure, tr.start_position, tr.gravity,
+                          tr.peak_aboard, modes)
+
+    def _fractions(self, mode, fractions: np.ndarray) -> ca.Function:
+        """An integrator of ``mode`` with output at ``fractions`` of its duration."""
+        key = ("fractions", mode, len(fractions))
+        if key not in self._integrators:
+            self._integrators[key] = ca.integrator("fractions", "cvodes", self._dae(mode),
+                                                   0.0, fractions, self._options())
+        return self._integrators[key]
+
     def _next(self, segment: Segment, kind: str, y: np.ndarray, p: np.ndarray):
         """After an event: the next segment (None at the end), event names, failure."""
         if kind == "x":
@@ -416,5 +470,6 @@ class _Samples:
         aboard = np.array([m.aboard for m in mode_of_run], bool)[runs]
         trajectory = Trajectory(np.concatenate(self.t), y[0], y[1], accel, list(phases),
                                 np.hstack(self.w).T.copy(), aboard, events, failure, x0,
-                                float(Params(p.values).gravity))
+                                float(Params(p.values).gravity),
+                                modes=[mode_of_run[r] for r in runs])
         return trajectory, runs
