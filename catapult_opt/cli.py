@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shlex
 import sys
 from pathlib import Path
 
@@ -65,16 +66,45 @@ def _write_json(path: str | None, data: dict) -> None:
         print(f"\nwrote {path}")
 
 
+def _command(args) -> str:
+    """The command line as typed, for a report's footer."""
+    return "catapult-opt " + shlex.join(sys.argv[1:] if args.argv is None else args.argv)
+
+
+def _write_report(path: str, result, args, **context) -> None:
+    from .html_report import write_report
+
+    write_report(result, path, command=_command(args), **context)
+    print(f"wrote {path}")
+
+
+def _write_trajectory(path: str | None, source) -> None:
+    """The time history of a problem's launch, or of an optimum's, as CSV."""
+    if not path:
+        return
+    from .time_history import time_history
+
+    history = time_history(source)
+    history.write_csv(path)
+    print(f"wrote {path}: {len(history)} samples to rest, the trapezoid rule on v "
+          f"reproduces x to {history.trapezoid_error:.1e} m")
+
+
 def cmd_simulate(args) -> int:
     from .performance import simulate
     from .plots import launch_caption, launch_figures
     from .report import simulation_report
 
-    _, problem = _problem(args, args.json)
+    _, problem = _problem(args, args.json, args.report, args.trajectory)
     trajectory, perf = simulate(problem)
     print(simulation_report(problem, perf))
     _write_json(args.json, {"problem": problem.name, "fidelity": problem.fidelity,
                             **perf.to_dict()})
+    _write_trajectory(args.trajectory, problem)
+    if args.report:
+        from .report_sections import Launch
+
+        _write_report(args.report, Launch(problem, trajectory, perf), args)
     if args.plots:
         files = launch_figures(trajectory, problem.launcher.cords.model, args.plots,
                                problem.requirements.max_acceleration,
@@ -90,7 +120,7 @@ def cmd_optimise(args) -> int:
     from .plots import count_plot, launch_caption, launch_figures, save
     from .report import optimisation_report, problem_yaml
 
-    path, problem = _problem(args, args.json, args.design)
+    path, problem = _problem(args, args.json, args.design, args.report, args.trajectory)
     if problem.optimisation is None:
         raise ProblemError(str(path), ["optimise: missing section; add optimise.objective "
                                        "and optimise.variables (see the README)"])
@@ -103,10 +133,12 @@ def cmd_optimise(args) -> int:
             f"{problem.name}: the verified optimum of '{problem.optimisation.objective.text}'\n"
             f"from {path.name}; re-check it with: catapult-opt simulate {args.design}"))
         print(f"wrote {args.design}")
-    if args.plots and result.solution is not None:
-        o = problem.optimisation
+    trajectory = None
+    if (args.plots or args.report) and result.solution is not None:
         # the verification stops at the farthest point; the figures go on to rest
         trajectory = simulator_for(problem).run(result.solution.figures["parameters"])
+    if args.plots and result.solution is not None:
+        o = problem.optimisation
         caption = launch_caption(result.design_problem(),
                                  result.verified.performance if result.verified else None)
         files = launch_figures(trajectory, problem.launcher.cords.model, args.plots,
@@ -116,16 +148,24 @@ def cmd_optimise(args) -> int:
                                          o.objective, result.failed_counts, caption),
                               Path(args.plots) / "cord_counts"))
         print(f"wrote {len(files)} figures to {args.plots} (PNG and SVG)")
+    if result.solution is not None:
+        _write_trajectory(args.trajectory, result)
+    elif args.trajectory:
+        print(f"no design to write to {args.trajectory}", file=sys.stderr)
+    if args.report:
+        _write_report(args.report, result, args, trajectory=trajectory)
     return 0 if result.feasible else 1
 
 
 def cmd_compare(args) -> int:
     from .comparison import compare, comparison_report
 
-    _, problem = _problem(args, args.json)
+    _, problem = _problem(args, args.json, args.report)
     result = compare(problem, breakdown=not args.no_breakdown)
     print(comparison_report(result))
     _write_json(args.json, result.to_dict())
+    if args.report:
+        _write_report(args.report, result, args)
     return 0
 
 
@@ -146,7 +186,7 @@ def cmd_sweep(args) -> int:
         raise UsageError(f"--vary {err}") from None
     if axes and len({a.path for a in axes}) < len(axes):
         raise UsageError("--vary: the same key is given twice")
-    _, problem = _problem(args, args.csv, args.json)
+    _, problem = _problem(args, args.csv, args.json, args.report)
     finished = []
     try:
         result = sweep(problem, axes, args.task, args.workers, csv_path=args.csv,
@@ -167,7 +207,9 @@ def cmd_sweep(args) -> int:
         print(f"wrote {args.json}")
     if args.plots:
         files = sweep_figures(result, args.plots)
-        print(f"wrote {len(files)} figures to {args.plots}")
+        print(f"wrote {len(files)} figures to {args.plots} (PNG and SVG)")
+    if args.report:
+        _write_report(args.report, result, args)
     return 0 if result.ok else 1
 
 
@@ -180,7 +222,12 @@ def build_parser() -> argparse.ArgumentParser:
     sim = sub.add_parser("simulate", help="simulate one launch from release of the pin to rest")
     sim.add_argument("problem", help="problem file, or the name of a shipped problem")
     sim.add_argument("--json", metavar="OUT", help="write the figures as JSON")
-    sim.add_argument("--plots", metavar="DIR", help="write the paper's Figs. 5-9 as PNG")
+    sim.add_argument("--plots", metavar="DIR", help="write the launch's figures (the paper's "
+                     "Figs. 5-9) as PNG and SVG")
+    sim.add_argument("--report", metavar="FILE.html", help="write a self-contained HTML "
+                     "report (figures embedded), for a design review")
+    sim.add_argument("--trajectory", metavar="FILE.csv", help="write the time history to "
+                     "rest (t, x, v, a, phase, every force) as CSV, a units row under the names")
     sim.set_defaults(run=cmd_simulate)
     opt = sub.add_parser("optimise", help="optimise the design (the problem's optimise section)")
     opt.add_argument("problem", help="problem file, or the name of a shipped problem")
@@ -188,6 +235,10 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--plots", metavar="DIR", help="write figures of the verified optimum")
     opt.add_argument("--design", metavar="OUT", help="write the optimum as a problem file, "
                      "to re-check with simulate")
+    opt.add_argument("--report", metavar="FILE.html", help="write a self-contained HTML "
+                     "report (figures embedded), for a design review")
+    opt.add_argument("--trajectory", metavar="FILE.csv", help="write the time history to "
+                     "rest (t, x, v, a, phase, every force) as CSV, a units row under the names")
     opt.set_defaults(run=cmd_optimise)
     cmp = sub.add_parser("compare", help="the paper's model beside the full one, with what "
                          "each correction contributes")
@@ -195,6 +246,8 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--json", metavar="OUT", help="write the figures as JSON")
     cmp.add_argument("--no-breakdown", action="store_true",
                      help="only paper and full, not each correction")
+    cmp.add_argument("--report", metavar="FILE.html", help="write a self-contained HTML "
+                     "report (figures embedded), for a design review")
     cmp.set_defaults(run=cmd_compare)
     swp = sub.add_parser("sweep", help="solve the problem over a grid of parameter values")
     swp.add_argument("problem", help="problem file, or the name of a shipped problem")
@@ -207,7 +260,9 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--workers", type=int, metavar="N", help="processes (default 1)")
     swp.add_argument("--csv", metavar="OUT", help="the table as CSV, updated as points finish")
     swp.add_argument("--json", metavar="OUT", help="the table as JSON")
-    swp.add_argument("--plots", metavar="DIR", help="write the study's figures as PNG")
+    swp.add_argument("--plots", metavar="DIR", help="write the study's figures as PNG and SVG")
+    swp.add_argument("--report", metavar="FILE.html", help="write a self-contained HTML "
+                     "report (figures embedded), for a design review")
     swp.add_argument("--resume", action="store_true",
                      help="continue the sweep in --csv, skipping its finished points")
     swp.set_defaults(run=cmd_sweep)
@@ -217,6 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = argv
     try:
         return args.run(args)
     except (ProblemError, UsageError) as err:
