@@ -6,6 +6,8 @@ The public API::
     result = optimise(problem)                    # verified optimum
     trajectory, performance = simulate(problem)   # one launch, to rest
     table = sweep(problem, vary={"uav.mass": "120:190:8"})  # a warm-started grid
+    history = time_history(result)                # t, x, v, a, phase, forces, to rest
+    write_report(result, "review.html")           # one self-contained HTML page
 """
 
 from .errors import ProblemError
@@ -14,6 +16,19 @@ from .performance import Performance, simulate
 from .problem import Problem, load_problem
 from .sweep_table import SweepResult
 from .sweeps import sweep
+from .time_history import TimeHistory, time_history
 
 __all__ = ["OptimisationResult", "Optimiser", "Performance", "Problem", "ProblemError",
-           "SweepResult", "load_problem", "optimise", "simulate", "sweep"]
+           "SweepResult", "TimeHistory", "load_problem", "optimise", "simulate", "sweep",
+           "time_history", "write_report"]
+
+
+def write_report(result, path, **context):
+    """Write the HTML report of a result (`html_report.write_report`); return the path.
+
+    ``result``: an `OptimisationResult`, a `SweepResult`, a `comparison.Comparison`, or
+    a `report_sections.Launch` (problem, trajectory, performance) for one simulation.
+    """
+    from .html_report import write_report as write
+
+    return write(result, path, **context)

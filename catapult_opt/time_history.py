@@ -51,7 +51,7 @@ COLUMNS = {
                                    "handing back their kinetic energy (fidelity full)"),
     "effective_mass": ("kg", "M(x): the mass the forces move, a = (sum of forces) / M"),
 }
-_EXACT = ("t", "x", "v", "a")  # written with repr: they read back exactly
+_EXACT = ("t", "x", "v", "a")  # written with repr: they read back exactly; the rest to 12 digits
 
 
 @dataclass
@@ -96,7 +96,7 @@ class TimeHistory:
             elif name in _EXACT:
                 cells.append([repr(float(v)) for v in values])
             else:
-                cells.append([format(float(v) + 0.0, ".10g") for v in values])  # no -0
+                cells.append([format(float(v) + 0.0, ".12g") for v in values])  # no -0
         lines = [",".join(self.columns), ",".join(self.unit(c) for c in self.columns)]
         lines += [",".join(row) for row in zip(*cells)]
         return "\n".join(lines) + "\n"

@@ -15,3 +15,11 @@ def paper_problem():
 def paper_run(paper_problem):
     """(trajectory, performance) of the paper's example."""
     return simulate(paper_problem)
+
+
+@pytest.fixture(scope="session")
+def mass_sweep():
+    """paper_min_rail over 150-180 kg: the optimum's cord count changes, 180 kg fails."""
+    import catapult_opt
+
+    return catapult_opt.sweep("paper_min_rail", vary={"uav.mass": "150:180:4"})
