@@ -352,12 +352,13 @@ def optimisation_report(result: OptimisationResult, trajectory: Trajectory | Non
     problem, o = result.problem, result.problem.optimisation
     check = result.verified
     perf = check.performance if check is not None else None
-    headline = [(o.objective.label, cell(result.objective, ".6g", o.objective.unit,
-                                         "objective.value")),
+    headline = [(f"{o.objective.label} (NLP)", cell(result.objective, ".6g",
+                                                    o.objective.unit, "objective.value")),
                 ("cords", cell(result.design["cord_count"], "", "", "design.cord_count"))]
     if perf is not None:
         headline += [
-            ("rail length needed", cell(perf.rail_length, ".4f", "m", "verified.rail_length")),
+            ("rail length needed (re-simulated)", cell(perf.rail_length, ".4f", "m",
+                                                       "verified.rail_length")),
             ("release speed", cell(perf.release_speed, ".2f", "m/s", "verified.release.speed")),
             ("peak acceleration", cell(perf.peak_acceleration_g, ".2f", "g",
                                        "verified.peak_acceleration_g"))]

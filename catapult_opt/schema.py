@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from dataclasses import dataclass, field
 
 from .settings import (
@@ -189,7 +190,8 @@ SCHEMA = Section("A problem file.", {
         "thrust": Number("N", "Propeller thrust T during the launch run.", low=0.0),
         "drag_coefficient": Number("-", "Drag coefficient C_x on the reference area.",
                                    low=0.0, high=5.0),
-        "lift_coefficient": Number("-", "Lift coefficient C_z on the trolley.",
+        "lift_coefficient": Number("-", "Lift coefficient C_z of the trolley with the UAV "
+                                   "aboard, on the reference area; the lift unloads the rail.",
                                    low=-2.0, high=5.0),
         "reference_area": Number("m^2", "Wing (reference) area A.", **POSITIVE),
         "stall_speed": Number("m/s", "Stall speed v_stall; give it or max_lift_coefficient.",
@@ -374,16 +376,83 @@ def reference_table() -> str:
     return "\n".join(rows)
 
 
-def update_readme(path: str) -> None:
-    """Rewrite the table between the README's ``<!-- schema-table -->`` markers."""
+#: shipped problems whose values are the compact table's typical values, in this order
+TYPICAL_FROM = ("paper_example", "paper_min_rail")
+
+
+def typical_values() -> dict:
+    """Dotted path -> value in the shipped paper problems (the paper's example)."""
+    from importlib import resources
+
+    import yaml
+
+    values: dict = {}
+
+    def flatten(node, prefix=""):
+        for key, value in node.items():
+            path = f"{prefix}{key}"
+            if isinstance(value, dict) and not isinstance(_spec(path), (Number, Text)) \
+                    and path != "optimise.variables":
+                flatten(value, path + ".")
+            else:
+                values.setdefault(path, value)
+
+    for name in TYPICAL_FROM:
+        text = resources.files("catapult_opt.problems").joinpath(f"{name}.yaml").read_text(
+            encoding="utf-8")
+        flatten(yaml.safe_load(text))
+    return values
+
+
+def _spec(path: str):
+    try:
+        return leaf_spec(path)
+    except (KeyError, AttributeError):
+        return None
+
+
+def _typical(value) -> str:
+    if isinstance(value, dict):
+        return ", ".join(f"{k} {v['min']:g}..{v['max']:g}" if isinstance(v, dict) else f"{k}"
+                         for k, v in value.items())
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def compact_table() -> str:
+    """The keys of the paper's example, with its values as typical ones, as Markdown."""
+    rows = ["| key | unit | typical (the paper's example) | meaning |", "| --- | --- | --- | --- |"]
+    for path, value in typical_values().items():
+        spec = leaf_spec(path)
+        meaning = re.split(r"\.\s+(?=[A-Z'])", spec.doc.split("; ")[0])[0].rstrip(".")
+        if len(meaning) > 90:  # a long definition: its head only, the rest in docs/
+            meaning = re.split(r"[:,]", meaning)[0]
+        rows.append(f"| `{path}` | {spec.unit} | {_typical(value)} | {meaning} |")
+    return "\n".join(rows)
+
+
+#: (file, marker, table) kept generated: the README's compact table, the full one in docs/
+GENERATED = (("README.md", "key-table", compact_table),
+             ("docs/problem-files.md", "schema-table", reference_table))
+
+
+def generated_part(text: str, marker: str) -> str:
+    """The text between ``<!-- marker -->`` and ``<!-- /marker -->``."""
+    start, end = f"<!-- {marker} -->\n", f"\n<!-- /{marker} -->"
+    return text[text.index(start) + len(start):text.index(end)]
+
+
+def update_readme(path: str = "README.md") -> None:
+    """Rewrite the generated tables of the README and of docs/ (beside the README)."""
     from pathlib import Path
 
-    readme = Path(path)
-    text = readme.read_text(encoding="utf-8")
-    start, end = "<!-- schema-table -->\n", "<!-- /schema-table -->"
-    head, rest = text.split(start, 1)
-    _, tail = rest.split(end, 1)
-    readme.write_text(head + start + reference_table() + "\n" + end + tail, encoding="utf-8")
+    root = Path(path).resolve().parent
+    for name, marker, table in GENERATED:
+        target = root / name
+        text = target.read_text(encoding="utf-8")
+        start, end = f"<!-- {marker} -->\n", f"<!-- /{marker} -->"
+        head, rest = text.split(start, 1)
+        _, tail = rest.split(end, 1)
+        target.write_text(head + start + table() + "\n" + end + tail, encoding="utf-8")
 
 
 if __name__ == "__main__":
