@@ -94,3 +94,16 @@ def test_api_gives_the_same_table_for_an_optimum():
     assert history.data["speed"][release] == pytest.approx(
         result.verified.performance.release_speed, rel=1e-10)
     assert history.unit("force.cords") == "N" and len(history) > 10_000
+
+
+def test_outputs_are_checked_before_any_work(tmp_path, capsys):
+    problem = tmp_path / "p.yaml"
+    problem.write_text(catapult_opt.problem.resolve("paper_example").read_text())
+    assert main(["simulate", str(problem), "--trajectory", str(tmp_path)]) == 2
+    assert "is a directory" in capsys.readouterr().err
+    assert main(["simulate", str(problem), "--report", str(problem)]) == 2
+    assert "is the problem file itself" in capsys.readouterr().err
+    out = tmp_path / "same.csv"
+    assert main(["optimise", "paper_min_rail", "--trajectory", str(out), "--report",
+                 str(out)]) == 2
+    assert "the same file" in capsys.readouterr().err
