@@ -8,10 +8,11 @@
 - `Comparison` (``compare``): the paper's model beside the full one.
 
 Every report ends with the problem's inputs and their units.  Sections
-whose data a result does not carry yet appear when it does: a result, or
-its verified performance, with ``binding`` or ``sensitivities`` (what binds,
-and by how much the objective moves) or ``loads`` (structural loads) gets
-that section, its data turned into a table by `data_blocks`.
+whose data a result does not carry yet appear when it does (`OPTIONAL`): a
+result, or its verified performance, with ``binding``, ``sensitivities``,
+``repairs`` or ``loads`` gets that section (the optimisation's builder also
+takes them as keyword arguments), its data turned into blocks by
+`data_blocks`.
 
 Each `Cell` names its path in the command's JSON, so the page can be checked
 against it (``tests/test_html_report.py`` does, in a browser too).
@@ -36,6 +37,8 @@ from .vocabulary import DESIGN_VARIABLES, FIGURES, REQUIREMENTS
 
 #: a requirement whose margin is within this fraction of its limit binds (is active)
 BINDS = 1e-3
+#: how a table shows a number of each unit
+FORMATS = {"m": ".4f", "m/s": ".3f", "g": ".3f", "kg": ".2f", "N": ".1f", "deg": ".3f"}
 #: where each launch figure is in a `Performance.to_dict` (the JSON of simulate)
 PERFORMANCE_JSON = {"release_speed": "release.speed", "peak_acceleration_g":
                     "peak_acceleration_g", "rail_length": "rail_length"}
@@ -155,15 +158,19 @@ def energy_section(perf: Performance, prefix: str = "") -> Section | None:
 def data_blocks(data, caption: str = "") -> list:
     """Blocks for data another part of the project attaches to a result.
 
-    A list of blocks or `Section` content is kept; a mapping of name -> number,
-    ``(number, unit)`` or ``{"value":, "unit":, "note":}`` becomes key-value rows;
-    a list of mappings becomes a table (a ``units`` mapping beside it, if any,
-    gives the columns' units: pass ``{"rows": [...], "units": {...}}``).
+    A list of blocks is kept; an object with ``to_dict()`` is read through it;
+    a mapping of name -> number, ``(number, unit)`` or ``{"value":, "unit":,
+    "note":}`` becomes key-value rows; a list of mappings (or of objects with
+    ``to_dict()``) becomes a table (pass ``{"rows": [...], "units": {...}}`` to
+    give the columns' units).
     """
     if isinstance(data, (list, tuple)) and data and hasattr(data[0], "kind"):
         return list(data)
+    if hasattr(data, "to_dict"):
+        return data_blocks(data.to_dict(), caption)
     if isinstance(data, dict) and "rows" in data and isinstance(data["rows"], list):
-        units, rows = data.get("units", {}), data["rows"]
+        units = data.get("units", {})
+        rows = [r.to_dict() if hasattr(r, "to_dict") else r for r in data["rows"]]
         columns = list(dict.fromkeys(k for row in rows for k in row))
         return [Table(columns, [units.get(c, "") for c in columns],
                       [[cell(row.get(c), ".4g" if isinstance(row.get(c), float) else "")
@@ -185,20 +192,39 @@ def data_blocks(data, caption: str = "") -> list:
     return [Note(str(data))]
 
 
-def optional_sections(*sources) -> list[Section]:
-    """What binds (sensitivities) and the structural loads, where a source carries them."""
+def loads_blocks(loads, prefix: str = "") -> list:
+    """The structural loads with their labels and units, where `loads` describes them."""
+    try:
+        from .loads import LOAD_FIGURES
+    except ImportError:  # loads that carry no such table are shown as they come
+        return data_blocks(loads)
+    values = loads.to_dict() if hasattr(loads, "to_dict") else dict(loads)
+    return [KeyValues([(label, cell(values[key], ".4g", unit, f"{prefix}loads.{key}"), "")
+                       for key, (unit, label) in LOAD_FIGURES.items() if key in values])]
+
+
+#: optional data -> (section title, lead)
+OPTIONAL = {
+    "binding": ("What binds, in detail", "The requirements and bounds the optimum sits on, "
+                "and what relaxing each is worth."),
+    "sensitivities": ("Sensitivities", "How much the optimum moves per unit of each input."),
+    "repairs": ("What to change", "Each knob alone: the smallest change that gives a "
+                "verified optimum."),
+    "loads": ("Structural loads", "Loads on the catapult's parts over the launch."),
+}
+
+
+def optional_sections(*sources, prefix: str = "", **given) -> list[Section]:
+    """The sections of `OPTIONAL` whose data is ``given`` or carried by a source."""
     sections = []
-    for attr, title, lead in (
-            ("binding", "What binds, in detail", "The limits and bounds that hold the design "
-             "where it is."),
-            ("sensitivities", "Sensitivities", "How much the objective moves per unit of "
-             "each active limit or bound."),
-            ("loads", "Structural loads", "Loads on the catapult's parts over the launch.")):
+    for attr, (title, lead) in OPTIONAL.items():
+        data = given.get(attr)
         for source in sources:
-            data = getattr(source, attr, None) if source is not None else None
-            if data:
-                sections.append(Section(title, data_blocks(data), lead))
-                break
+            if data is None and source is not None:
+                data = getattr(source, attr, None)
+        if data is not None and (not hasattr(data, "__len__") or len(data)):
+            blocks = loads_blocks(data, prefix) if attr == "loads" else data_blocks(data)
+            sections.append(Section(title, blocks, lead))
     return sections
 
 
@@ -347,8 +373,12 @@ def verification_table(result: OptimisationResult) -> Table:
 
 @builder(OptimisationResult)
 def optimisation_report(result: OptimisationResult, trajectory: Trajectory | None = None,
-                        command: str = "") -> Report:
-    """The report of ``catapult-opt optimise``; ``trajectory``: the optimum to rest."""
+                        command: str = "", **advice) -> Report:
+    """The report of ``catapult-opt optimise``; ``trajectory``: the optimum to rest.
+
+    ``advice``: ``binding``, ``sensitivities``, ``repairs`` where the command has
+    them (see `OPTIONAL`).
+    """
     problem, o = result.problem, result.problem.optimisation
     check = result.verified
     perf = check.performance if check is not None else None
@@ -382,7 +412,7 @@ def optimisation_report(result: OptimisationResult, trajectory: Trajectory | Non
         energy = energy_section(perf, "verified.")
         if energy is not None:
             sections.append(energy)
-    sections += optional_sections(result, perf)
+    sections += optional_sections(result, perf, prefix="verified.", **advice)
     counts = counts_table(result)
     if counts is not None:
         sections.append(Section("Cord counts", [counts], "Every count in the bounds, each "
@@ -440,11 +470,13 @@ def sweep_report(result: SweepResult, command: str = "") -> Report:
     columns = ["point", *paths, "status", y, "design.cord_count", "release_speed",
                "peak_acceleration_g", "iterations"]
     columns = [c for c in dict.fromkeys(columns) if c in result.columns]
-    rows = [[cell(row.get(c), ".6g" if isinstance(row.get(c), float) else "", "",
+    formats = {c: FORMATS.get(result.unit(c), ".6g") for c in columns}
+    rows = [[cell(row.get(c), formats[c] if isinstance(row.get(c), float) else "", "",
                   f"rows.{i}.{c}" if isinstance(row.get(c), float) else None,
                   ("ok" if row["verified"] else "fails") if c == "status" else None)
              for c in columns] for i, row in enumerate(result.rows)]
-    names = {"objective": result.objective or "objective", "design.cord_count": "cords"}
+    objective = result.problem.optimisation.objective.label if result.objective else None
+    names = {"objective": objective or "objective", "design.cord_count": "cords"}
     table = Table([names.get(c, FIGURES.get(c, (None, c))[1]) for c in columns],
                   [result.unit(c) for c in columns], rows)
     statuses = ", ".join(f"{s} {result.count(s)}" for s in

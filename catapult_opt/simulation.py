@@ -359,8 +359,9 @@ class Simulator:
             accel[rows] = self.dynamics.rhs_at(mode, y[:, rows], args.dm)[1]
         return Trajectory(np.concatenate(ts), y[0], y[1], accel, phases,
                           np.hstack(ws).T.copy(), np.array([m.aboard for m in modes]),
-                          tr.events, tr.failure, tr.start_position, tr.gravity,
-                          tr.peak_aboard, modes)
+                          events=tr.events, failure=tr.failure,
+                          start_position=tr.start_position, gravity=tr.gravity,
+                          peak_aboard=tr.peak_aboard, modes=modes)
 
     def _fractions(self, mode, fractions: np.ndarray) -> ca.Function:
         """An integrator of ``mode`` with output at ``fractions`` of its duration."""

@@ -223,11 +223,15 @@ def test_sections_appear_when_a_result_carries_their_data(paper_problem, paper_r
     launch.report_sections = lambda: optional_sections(SimpleNamespace(
         binding={"rows": [{"limit": "release speed", "margin": 0.0}], "units": {"margin":
                                                                                "m/s"}}))
+    # advice as objects with to_dict(), one table row each
+    launch.sensitivities = [SimpleNamespace(to_dict=lambda: {"input": "uav.mass",
+                                                             "elasticity": -0.31})]
     report = report_of(launch)
     assert isinstance(report, Report)
     titles = [s.title for s in report.sections]
-    assert "Structural loads" in titles and "What binds, in detail" in titles
+    assert {"Structural loads", "What binds, in detail", "Sensitivities"} <= set(titles)
     text = render(report)
     assert "rope tension, peak" in text and "8663" in text and "release speed" in text
+    assert "elasticity" in text and "-0.31" in text
     assert "Structural loads" not in [s.title for s in report_of(
         Launch(paper_problem, trajectory, perf)).sections]
