@@ -393,7 +393,8 @@ class Dynamics:
         self._cache: dict = {}
 
     def _build(self, mode: Mode, kind: str) -> ca.Function:
-        """One of the mode's functions, built on first use: "rhs", "power", "loads", "forces"."""
+        """One of the mode's functions, built on first use: "rhs", "power", "loads", "forces"
+        or "terms"."""
         key = (mode, kind)
         if key not in self._cache:
             x, v = self._y[0], self._y[1]
@@ -403,6 +404,10 @@ class Dynamics:
             elif kind == "loads":
                 load = loads(x, v, p, mode, self.fidelity)
                 out = ca.vertcat(*[load[name] for name in LOADS])
+            elif kind == "terms":
+                f = forces(x, v, p, mode, self.fidelity)
+                m, dm = effective_mass(x, p, mode, self.fidelity)
+                out = ca.vertcat(*[f[name] for name in FORCES], m, -dm * v**2 / 2)
             else:
                 f = forces(x, v, p, mode, self.fidelity)
                 out = ca.vertcat(*[f[name] * (v if kind == "power" else 1) for name in FORCES])
@@ -424,6 +429,14 @@ class Dynamics:
     def forces(self, mode: Mode) -> ca.Function:
         """``[x, v], p -> `` each force of `FORCES` on the trolley in N, for one mode."""
         return self._build(mode, "forces")
+
+    def force_terms(self, mode: Mode) -> ca.Function:
+        """``[x, v], p -> [F_i for FORCES..., M(x), -M'(x) v^2 / 2]`` for one mode.
+
+        What the acceleration is made of, in N and kg:
+        x'' = (sum F_i - M'(x) v^2 / 2) / M(x).
+        """
+        return self._build(mode, "terms")
 
     def rhs_at(self, mode: Mode, y: np.ndarray, p: np.ndarray, what: str = "rhs"
                ) -> np.ndarray:
