@@ -33,6 +33,10 @@ from .schema import Number, walk
 from .transcription import NlpParameters, Solution, suffix
 from .vocabulary import DESIGN_VARIABLES, REQUIREMENTS
 
+#: elasticities below this are an inactive limit's residual interior-point multiplier
+#: (IPOPT leaves about mu / slack on every inequality), reported as no effect
+QUIET = 1e-6
+
 
 @dataclass(frozen=True)
 class Sensitivity:
@@ -184,6 +188,8 @@ class Advisor:
             x = self.problem.document[path.split(".")[0]][path.split(".")[1]]
             d = float(self._value_gradient(self.solution).pack() @ change)
             elasticity = d * x / value if value and x else float("nan")
+            if abs(elasticity) < QUIET:  # an inactive limit's interior-point multiplier
+                d, elasticity = 0.0, 0.0
             out.append(Sensitivity(path, spec.unit, float(x), d, elasticity,
                                    self._switch(path, spec.unit, x, d, change, others)))
         return sorted(out, key=lambda s: -abs(s.elasticity) if s.elasticity == s.elasticity

@@ -141,11 +141,10 @@ def cmd_optimise(args) -> int:
             data["sensitivities"] = [s.to_dict() for s in sensitivities]
     elif not result.feasible_counts:  # infeasible: what to change, knob by knob
         from .repair import repairs
+        from .report import repair_lines
 
         advice = repairs(problem)
-        print("\nWhat to change (each knob alone, the smallest change that gives a verified "
-              "optimum; smallest relative change first)")
-        print("\n".join(f"  {r.text}" for r in advice))
+        print("\n".join(repair_lines(advice)))
         data["repairs"] = [r.to_dict() for r in advice]
     _write_json(args.json, data)
     if args.design and result.feasible:

@@ -225,6 +225,22 @@ def advice_lines(binding: list, sensitivities: list | None, objective) -> list[s
     return lines
 
 
+def repair_lines(repairs: list) -> list[str]:
+    """What to change, knob by knob: those that help first, then those that cannot."""
+    lines = ["", "What to change (each knob alone, the smallest change that gives a verified "
+                 "optimum; smallest relative change first)"]
+    lines += [f"  {r.text}" for r in repairs if r.needed is not None] or [
+        "  no single knob makes the problem feasible"]
+    cannot = [r.knob for r in repairs if r.needed is None and "cannot help" in r.text]
+    unknown = [r.knob for r in repairs if r.needed is None and "cannot help" not in r.text]
+    if cannot:
+        lines.append(f"  cannot help on its own: {', '.join(cannot)}")
+    if unknown:
+        lines.append(f"  not found (the solver did not converge; try by hand): "
+                     f"{', '.join(unknown)}")
+    return lines
+
+
 def sweep_report(result) -> str:
     """The report of `catapult-opt sweep`: one line per point, then the totals."""
     paths = [a.path for a in result.axes]
