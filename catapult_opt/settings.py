@@ -139,6 +139,77 @@ class SearchSettings:
     ipopt: IpoptSettings = field(default_factory=IpoptSettings)
 
 
+@dataclass(frozen=True)
+class BatchSettings:
+    """Numerics of the batch simulator (`batch`): fixed-step RK4, many launches at once.
+
+    Attributes
+    ----------
+    step : float
+        RK4 step in s to start from.  Each phase starts its own grid at the
+        event that begins it; events and the peak acceleration are refined
+        within a step.
+    tolerance : float
+        Relative accuracy asked of release speed, peak acceleration and rail
+        length, against the event-driven simulator: what "close to a limit"
+        is measured in.  A few launches of each batch are run again at half
+        the step; while their difference (RK4's error estimate) exceeds a
+        quarter of this, the step is halved.
+    checked : int
+        Launches of each batch run again at half the step for that estimate.
+    max_halvings : int
+        Times the step may be halved.
+    compile : bool
+        Generate C for the launch functions and compile it (cached on disk,
+        see `cache`); without a C compiler CasADi's virtual machine is used.
+    """
+
+    step: float = 2e-3
+    tolerance: float = 1e-4
+    checked: int = 8
+    max_halvings: int = 4
+    compile: bool = True
+
+
+#: Monte Carlo grade: release speed, peak acceleration and rail length within 1e-4
+#: (2 ms: 1e-8 on the paper's example, 6e-6 on paper_vs_full's dead-centre spike)
+MONTE_CARLO = BatchSettings(step=2e-3, tolerance=1e-4)
+#: verification grade: within 1e-6 (0.5 ms: 1e-8 on both)
+VERIFICATION = BatchSettings(step=5e-4, tolerance=1e-6)
+
+
+@dataclass(frozen=True)
+class ReliabilitySettings:
+    """The Monte Carlo reliability check (`reliability`).
+
+    Attributes
+    ----------
+    samples : int
+        Launches simulated, each with the inputs drawn from the ``uncertainty``
+        section.
+    seed : int
+        Seed of the random draws: the same seed gives the same samples.
+    confidence : float
+        Confidence level of the Clopper-Pearson intervals.
+    worst : int
+        Samples listed as the worst (smallest scaled margin).
+    settle_factor : float
+        A margin within this many times the batch simulator's error bound of
+        its limit is not trusted: the launch is simulated again at the
+        verification grade, and if still that close, by the event-driven
+        simulator, so that every count equals the event-driven simulator's.
+    block : int
+        Samples prepared and simulated per batch (the progress bar moves per block).
+    """
+
+    samples: int = 1000
+    seed: int = 0
+    confidence: float = 0.95
+    worst: int = 5
+    settle_factor: float = 2.0
+    block: int = 5000
+
+
 def default(cls, name: str):
     """The default of a settings field, for the schema's documentation."""
     for f in fields(cls):
