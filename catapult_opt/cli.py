@@ -167,6 +167,24 @@ def cmd_sweep(args) -> int:
     return 0 if result.ok else 1
 
 
+def cmd_reliability(args) -> int:
+    from .reliability import reliability
+    from .reliability_report import reliability_figure, reliability_report
+
+    if args.samples is not None and args.samples < 1:
+        raise UsageError(f"--samples {args.samples}: expected an integer >= 1")
+    if args.seed is not None and args.seed < 0:
+        raise UsageError(f"--seed {args.seed}: expected an integer >= 0")
+    _, problem = _problem(args, args.json)
+    result = reliability(problem, samples=args.samples, seed=args.seed)
+    print(reliability_report(result))
+    _write_json(args.json, result.to_dict())
+    if args.plots:
+        figure = reliability_figure(result, Path(args.plots) / "reliability.png")
+        print(f"wrote {figure}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="catapult-opt",
@@ -207,6 +225,17 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--resume", action="store_true",
                      help="continue the sweep in --csv, skipping its finished points")
     swp.set_defaults(run=cmd_sweep)
+    rel = sub.add_parser("reliability", help="Monte Carlo: the probability that a launch of "
+                         "the design meets its requirements (the uncertainty section)")
+    rel.add_argument("problem", help="problem file with an uncertainty section, or the name "
+                     "of a shipped one (paper_reliability)")
+    rel.add_argument("--samples", type=int, metavar="N", help="launches simulated (default "
+                     "1000)")
+    rel.add_argument("--seed", type=int, metavar="S", help="seed of the draws (default 0)")
+    rel.add_argument("--json", metavar="OUT", help="write the result as JSON")
+    rel.add_argument("--plots", metavar="DIR", help="write histograms of release airspeed, "
+                     "peak acceleration and rail length as DIR/reliability.png")
+    rel.set_defaults(run=cmd_reliability)
     return parser
 
 

@@ -28,6 +28,8 @@ from .settings import (
     ShootingGrid,
     SimulationSettings,
 )
+from .uncertainty import Uncertainty
+from .uncertainty import parse as parse_uncertainty
 from .vocabulary import DESIGN_VARIABLES, OBJECTIVES, Objective
 
 __all__ = ["OptimisationSettings", "Problem", "ProblemError", "SimulationSettings",
@@ -109,6 +111,8 @@ class Problem:
         The validated file with defaults filled in, for derived problems.
     source : str
         Where it came from (a path or ``"<dict>"``).
+    uncertainty : Uncertainty or None
+        The ``uncertainty`` section, if any: how inputs scatter.
     """
 
     name: str
@@ -120,6 +124,7 @@ class Problem:
     sweep: SweepSection | None
     document: dict
     source: str
+    uncertainty: Uncertainty | None = None
 
     def with_values(self, changes: dict[str, object]) -> Problem:
         """A new problem with dotted-path keys changed, e.g. ``{"uav.mass": 160.0}``."""
@@ -178,6 +183,11 @@ def from_dict(document, source: str = "<dict>") -> Problem:
     """Validate a problem given as a (parsed YAML) mapping."""
     errors: list[str] = []
     values = _validate(document, SCHEMA, "", errors)
+    if isinstance(document, dict):
+        # an empty uncertainty section is refused, not taken for an absent one
+        given = document.get("uncertainty", values.pop("uncertainty", None))
+        if "uncertainty" in document:
+            values["uncertainty"] = {} if given is None else given
     if errors:
         raise ProblemError(source, errors)
     problem = _build(values, source, errors)
@@ -242,6 +252,8 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
     fidelity = _fidelity(v, model, errors)
     optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
     sweep = _sweep(v["sweep"], errors) if v["sweep"] is not None else None
+    uncertainty = (parse_uncertainty(v["uncertainty"], FULL_ONLY, fidelity, errors)
+                   if v.get("uncertainty") is not None else None)
     if errors:
         return None  # type: ignore[return-value]
     env = dict(env, air_density=_air_density(env, fidelity))
@@ -253,7 +265,8 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
         Environment(**env),
     )
     return Problem(v["name"], fidelity, launcher, Requirements(**v["requirements"]),
-                   SimulationSettings(**v["simulation"]), optimisation, sweep, v, source)
+                   SimulationSettings(**v["simulation"]), optimisation, sweep, v, source,
+                   uncertainty)
 
 
 #: inputs of fidelity full -> the correction that uses them

@@ -332,6 +332,11 @@ SCHEMA = Section("A problem file.", {
                            "path, if any."),
         }, required=False),
     }, required=False),
+    "uncertainty": Custom("How inputs scatter (catapult-opt reliability): '<path>: "
+                          "{normal: [mean, sd]}', {uniform: [lo, hi]}, {truncated_normal: "
+                          "[mean, sd, lo, hi]} or {triangular: [lo, mode, hi]}, in the key's "
+                          "own unit, for numeric keys of uav, catapult, cords and environment.",
+                          "a mapping of path -> distribution"),
     "simulation": Section("Numerical settings of the event-driven simulation.", {
         "step": Number("s", "Output grid spacing (and event bracket).", low=1e-5, high=0.05,
                        default=default(SimulationSettings, "step"), required=False),
