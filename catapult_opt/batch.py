@@ -34,9 +34,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .batch_functions import CHUNKS, DONE, Caller, functions, indicator
-from .dynamics import INDEX, PARAMETERS
+from .dynamics import INDEX, PARAMETERS, Params
+from .performance import Performance
 from .phases import LAUNCH_SEQUENCE, POWER_STROKE, launch_end
-from .settings import MONTE_CARLO, BatchSettings
+from .settings import MONTE_CARLO, VERIFICATION, BatchSettings
 from .vocabulary import REQUIREMENTS
 
 #: phase numbers of a launch (`phases.LAUNCH_SEQUENCE`); DONE once at point (3) or failed
@@ -170,7 +171,39 @@ class BatchResult:
     @property
     def relative_error(self) -> float:
         """The relative accuracy to trust: the tolerance, or the estimate if that is larger."""
-        return max(self.tolerance, self.estimated_error)
+        estimate = self.estimated_error
+        return self.tolerance if not estimate > self.tolerance else float(estimate)
+
+    def close_calls(self, margins: dict, factor: float = 2.0) -> np.ndarray:
+        """Launches whose outcome this batch cannot be trusted to call (bool, N).
+
+        A launch is a close call when it fails (the event-driven simulator
+        words and places a failure), when a requirement's margin is within
+        ``factor`` times `error_bound` of zero, or when it releases so slowly
+        (below ``factor`` x `relative_error` x its speed at position (1)) that
+        it might as well have stopped short.  ``margins`` is `margins`'s first
+        value.
+        """
+        close = self.failed.copy()
+        for name, margin in margins.items():
+            close |= ~(np.abs(margin) > factor * self.error_bound(name))
+        close |= self.release_speed <= factor * self.relative_error * self.position_1_speed
+        return close
+
+    def performance(self, i: int, requirements, stall_speed: float) -> Performance:
+        """Launch ``i`` as a `performance.Performance` (no energy audit, no rest)."""
+        margins, limits = self.margins(requirements, stall_speed)
+        nan = float("nan")
+        return Performance(
+            release_time=float(self.release_time[i]), release_speed=float(self.release_speed[i]),
+            release_position=float(self.release_position[i]),
+            peak_acceleration_g=float(self.peak_acceleration_g[i]),
+            farthest_position=float(self.farthest_position[i]),
+            rail_length=float(self.rail_length[i]), rest_time=nan, rest_position=nan,
+            energy=None, stall_speed=float(np.broadcast_to(stall_speed, (len(self),))[i]),
+            margins={k: float(v[i]) for k, v in margins.items()}, failure=self.failure[i],
+            limits={k: float(v[i]) for k, v in limits.items()},
+            headwind=float(self.parameters[INDEX["headwind"], i]))
 
 
 # -- the simulator ---------------------------------------------------------------------
@@ -215,6 +248,8 @@ class BatchSimulator:
         step = s.step
         for halvings in range(s.max_halvings + 1):
             run = _Run(self, pt, step)
+            if not probe.size:  # no estimate asked for: the step as it is
+                return run.result(matrix, float("nan"))
             fine = _Run(self, pt[probe], step / 2)
             error = _difference(run, fine, probe) * 16 / 15
             if error <= s.tolerance / 4 or halvings == s.max_halvings:
@@ -476,3 +511,38 @@ def _difference(run: _Run, fine: _Run, probe: np.ndarray) -> float:
             scale = np.maximum(scale, fine.position_1_speed)
         worst = max(worst, float(np.max(np.abs(a - b) / scale)))
     return worst
+
+
+def performances(problem, parameters: np.ndarray, settings: BatchSettings = VERIFICATION,
+                 factor: float = 2.0, simulator: BatchSimulator | None = None
+                 ) -> tuple[list[Performance], np.ndarray]:
+    """Each launch of ``problem`` with the parameter vectors ``parameters`` (columns), to point (3).
+
+    The fast check of a design (the event-driven `verify.verify` does the same
+    by CVODES): the figures and margins of each launch as `performance.evaluate`
+    gives them (v_stall from each launch's UAV mass, as there), and which of
+    them are close calls (`BatchResult.close_calls`), to be simulated again by
+    the event-driven simulator.
+
+    Parameters
+    ----------
+    problem : Problem
+        Fidelity, requirements, ``simulation.max_time`` and the stall speed rule.
+    parameters : numpy.ndarray
+        (len(PARAMETERS), N), e.g. ``parameter_values(problem.launcher)[:, None]``.
+    settings : BatchSettings
+        The grade; `settings.VERIFICATION` by default (1e-6).
+    factor : float
+        The close-call band, in error bounds.
+    simulator : BatchSimulator, optional
+        To reuse one across calls (its functions are cached per process anyway).
+    """
+    simulator = simulator or BatchSimulator(problem.fidelity, settings,
+                                            problem.simulation.max_time)
+    result = simulator.run(parameters)
+    launcher = problem.launcher
+    stall = np.array([launcher.with_values(**{"uav.mass": float(Params(p).uav_mass)})
+                      .stall_speed() for p in result.parameters.T])
+    margins, _ = result.margins(problem.requirements, stall)
+    out = [result.performance(i, problem.requirements, stall) for i in range(len(result))]
+    return out, result.close_calls(margins, factor)

@@ -491,3 +491,31 @@ def _cord_curve(spec, path: str, errors: list[str]) -> cord_data.CordCurve | Non
     errors.append(f"{path} = {spec!r}: expected {{points: [[m, N], ...]}} or "
                   "{coefficients: {a1, a2, a3}}")
     return None
+
+
+def with_numbers(problem: Problem, changes: dict[str, float]) -> Problem:
+    """``problem.with_values(changes)`` for numeric keys, validating only the keys changed.
+
+    The rest of the document was validated when ``problem`` was built, so only
+    each changed key's own check and the checks across keys (`_build`) run:
+    the same problem and the same errors as `Problem.with_values`, a few times
+    faster, for the many samples of a Monte Carlo run.
+    """
+    doc = dict(problem.document)
+    errors: list[str] = []
+    for path, value in changes.items():
+        *parents, leaf = path.split(".")
+        message = leaf_spec(path).check(value)
+        if message:
+            errors.append(f"{path} = {value!r}: {message}")
+        node = doc
+        for key in parents:
+            node[key] = dict(node[key])
+            node = node[key]
+        node[leaf] = value
+    if errors:
+        raise ProblemError(problem.source, errors)
+    built = _build(doc, problem.source, errors)
+    if errors:
+        raise ProblemError(problem.source, errors)
+    return built

@@ -29,7 +29,7 @@ from .binomial import clopper_pearson
 from .dynamics import PARAMETERS, parameter_values
 from .errors import ProblemError
 from .performance import evaluate
-from .problem import Problem, from_dict, load_problem
+from .problem import Problem, from_dict, load_problem, with_numbers
 from .progress import Progress
 from .settings import MONTE_CARLO, VERIFICATION, ReliabilitySettings
 from .simulation import Simulator
@@ -55,13 +55,10 @@ def launch_problem(problem: Problem) -> Problem:
 def sample_problem(base: Problem, changes: dict[str, float]) -> Problem:
     """``base`` with the sampled inputs ``changes`` (path -> value), validated.
 
-    Raises `ProblemError` for a sample outside an input's valid range.
+    Raises `ProblemError` for a sample outside an input's valid range, or one
+    that breaks a rule across keys, as `Problem.with_values` would.
     """
-    doc = dict(base.document)
-    for path, value in changes.items():
-        section, key = path.split(".")
-        doc[section] = dict(doc[section], **{key: float(value)})
-    return from_dict(doc, base.source)
+    return with_numbers(base, {path: float(value) for path, value in changes.items()})
 
 
 def draws(problem: Problem, samples: int, seed: int) -> dict[str, np.ndarray]:
@@ -314,13 +311,9 @@ class _Check:
         for name in FIGURES:
             self.figures[name][idx] = getattr(res, name)
         self.failure[idx] = res.failure
-        factor = self.settings.settle_factor
-        close = res.failed.copy()
         for name in self.margins:
             self.margins[name][idx], self.limits[name][idx] = margins[name], limits[name]
-            close |= ~(np.abs(margins[name]) > factor * res.error_bound(name))
-        # a release so slow that the launch might as well have stalled short of it
-        close |= res.release_speed <= factor * res.relative_error * res.position_1_speed
+        close = res.close_calls(margins, self.settings.settle_factor)
         if simulator is self.coarse or not self.batch:
             self.batch = {"step": res.step, "compiled": res.compiled,
                           "estimated_error": res.estimated_error,

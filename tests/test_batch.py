@@ -198,3 +198,26 @@ def test_one_launch_and_a_batch_give_the_same_figures(paper_launches):
     for f in COMPARED:
         assert getattr(alone, f)[0] == pytest.approx(getattr(together, f)[5], rel=1e-12)
     assert params[INDEX["uav_mass"], 5] == problems[5].launcher.uav.mass
+
+
+def test_performances_give_the_simulation_s_margins_and_flag_close_calls(paper_launches):
+    """The fast check of a design, against `performance.evaluate` on the event-driven run."""
+    problems, ref = paper_launches
+    base = problems[0]
+    params = np.column_stack([parameter_values(q.launcher) for q in problems])
+    perfs, close = batch.performances(base, params)
+    for perf, r in zip(perfs, ref):
+        assert perf.failure is None and perf.feasible == r.feasible
+        for name in r.margins:
+            assert perf.limits[name] == pytest.approx(r.limits[name], rel=1e-12)
+            assert perf.margins[name] == pytest.approx(r.margins[name], abs=2e-6 * 40)
+        for f in COMPARED:
+            assert getattr(perf, f) == pytest.approx(getattr(r, f), rel=1e-6)
+    # every margin here is far from its limit (>= 1 mm/s, 1 mg): no close call
+    assert min(abs(m) for r in ref for m in r.margins.values()) > 1e-3
+    assert not close.any()
+    # a stall speed that puts the release speed 1e-7 m/s from its limit: a close call
+    need = ref[0].release_speed + base.launcher.environment.headwind + 1e-7
+    edge = base.with_values({"uav.stall_speed": need / base.requirements.stall_margin})
+    perf, flagged = batch.performances(edge, params[:, [0]])
+    assert flagged[0] and abs(perf[0].margins["release_speed"]) < 1e-5

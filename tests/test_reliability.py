@@ -204,3 +204,22 @@ def test_a_centre_that_is_invalid_with_the_others_is_refused(tmp_path, capsys):
     assert main(["reliability", str(path)]) == 2
     err = capsys.readouterr().err
     assert "uncertainty: with every input at its centre" in err and "cords.max_stretch" in err
+
+
+def test_samples_are_built_as_with_values_builds_them():
+    """The reliability check's fast path validates only the keys it changes."""
+    from catapult_opt.problem import ProblemError, with_numbers
+
+    for name in ("paper_reliability", "paper_vs_full"):
+        problem = load_problem(name)
+        changes = {"uav.mass": 171.5, "cords.force_scale": 0.97, "environment.headwind": -2.0,
+                   "catapult.friction": 0.12}
+        fast, slow = with_numbers(problem, changes), problem.with_values(changes)
+        assert fast.document == slow.document and fast.launcher == slow.launcher
+        assert fast.uncertainty == slow.uncertainty and fast.fidelity == slow.fidelity
+        for bad in ({"catapult.friction": -0.01}, {"cords.stretch": 0.85}):
+            with pytest.raises(ProblemError) as a:
+                with_numbers(problem, bad)
+            with pytest.raises(ProblemError) as b:
+                problem.with_values(bad)
+            assert a.value.errors == b.value.errors
