@@ -153,17 +153,15 @@ def _chunks(step: ca.Function, accel: ca.Function) -> list[ca.Function]:
     """
     phase, y = ca.MX.sym("phase"), ca.MX.sym("y", 2)
     p, h = ca.MX.sym("p", len(PARAMETERS)), ca.MX.sym("h")
-    out, inner = [], None
+    out, inner, width = [], None, 1
     for size in CHUNKS:
         z, states, accelerations = y, [], []
-        if inner is None:
-            for _ in range(size):
+        for _ in range(size // width):
+            if inner is None:  # the shortest chunk: single steps
                 z, a = step(phase, z, p, h)
                 states.append(z)
                 accelerations.append(a)
-        else:
-            width = int(inner.name()[len("batch_chunk"):])
-            for _ in range(size // width):
+            else:
                 zs, a_s = inner(phase, z, p, h)
                 z = zs[:, -1]
                 states.append(zs)
@@ -172,6 +170,7 @@ def _chunks(step: ca.Function, accel: ca.Function) -> list[ca.Function]:
         inner = ca.Function(f"batch_chunk{size}", [phase, y, p, h],
                             [ca.horzcat(*states), ca.horzcat(*accelerations)])
         out.append(inner)
+        width = size
     return out
 
 

@@ -91,7 +91,12 @@ def compiled(functions: list[ca.Function], name: str) -> dict[str, ca.Function] 
             warnings.warn(f"compiling {name} with {cc} failed ({str(detail).strip()[:200]}); "
                           "evaluating in CasADi's virtual machine instead", stacklevel=2)
             return None
-    return {f.name(): ca.external(f.name(), str(library)) for f in functions}
+    try:
+        return {f.name(): ca.external(f.name(), str(library)) for f in functions}
+    except RuntimeError as err:  # a library that does not load (another machine's)
+        warnings.warn(f"loading {library} failed ({str(err).strip()[:200]}); evaluating in "
+                      "CasADi's virtual machine instead", stacklevel=2)
+        return None
 
 
 def _compile(code: str, cc: str, library: Path) -> None:

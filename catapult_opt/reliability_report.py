@@ -64,9 +64,10 @@ def reliability_report(result: ReliabilityResult, worst: int = 5) -> str:
             lines.append(f"  {label:<24} {format(v.min(), fmt):>9} / "
                          f"{format(np.median(v), fmt):>9} / {format(v.max(), fmt):>9} {unit}")
     lines += ["", "Worst samples (smallest margin, each scaled by its requirement's size)"]
-    paths = list(result.inputs)
+    units = {d.path: "" if d.unit == "-" else f" {d.unit}" for d in p.uncertainty.inputs}
     for i in result.worst(worst):
-        inputs = ", ".join(f"{path} {result.inputs[path][i]:.4g}" for path in paths)
+        inputs = ", ".join(f"{path} {values[i]:.4g}{units[path]}"
+                           for path, values in result.inputs.items())
         if result.failure[i] is not None:
             what = f"FAILS: {result.failure[i]}"
         else:
