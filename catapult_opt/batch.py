@@ -30,6 +30,7 @@ this module against it on random launches.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from functools import cache
 
 import numpy as np
 
@@ -190,21 +191,22 @@ class BatchResult:
         close |= self.release_speed <= factor * self.relative_error * self.position_1_speed
         return close
 
-    def performance(self, i: int, requirements, stall_speed: float) -> Performance:
-        """Launch ``i`` as a `performance.Performance` (no energy audit, no rest)."""
+    def performances(self, requirements, stall_speed) -> list[Performance]:
+        """Each launch as a `performance.Performance` (no energy audit, no rest)."""
         margins, limits = self.margins(requirements, stall_speed)
+        stall = np.broadcast_to(np.asarray(stall_speed, float), (len(self),))
+        headwind = self.parameters[INDEX["headwind"]]
         nan = float("nan")
-        return Performance(
+        return [Performance(
             release_time=float(self.release_time[i]), release_speed=float(self.release_speed[i]),
             release_position=float(self.release_position[i]),
             peak_acceleration_g=float(self.peak_acceleration_g[i]),
             farthest_position=float(self.farthest_position[i]),
             rail_length=float(self.rail_length[i]), rest_time=nan, rest_position=nan,
-            energy=None, stall_speed=float(np.broadcast_to(stall_speed, (len(self),))[i]),
+            energy=None, stall_speed=float(stall[i]),
             margins={k: float(v[i]) for k, v in margins.items()}, failure=self.failure[i],
-            limits={k: float(v[i]) for k, v in limits.items()},
-            headwind=float(self.parameters[INDEX["headwind"], i]))
-
+            limits={k: float(v[i]) for k, v in limits.items()}, headwind=float(headwind[i]))
+            for i in range(len(self))]
 
 # -- the simulator ---------------------------------------------------------------------
 class BatchSimulator:
@@ -535,14 +537,19 @@ def performances(problem, parameters: np.ndarray, settings: BatchSettings = VERI
     factor : float
         The close-call band, in error bounds.
     simulator : BatchSimulator, optional
-        To reuse one across calls (its functions are cached per process anyway).
+        The simulator to run (default: one kept per fidelity, grade and
+        ``max_time`` for the process).
     """
-    simulator = simulator or BatchSimulator(problem.fidelity, settings,
-                                            problem.simulation.max_time)
+    simulator = simulator or _simulator(problem.fidelity, settings, problem.simulation.max_time)
     result = simulator.run(parameters)
     launcher = problem.launcher
     stall = np.array([launcher.with_values(**{"uav.mass": float(Params(p).uav_mass)})
                       .stall_speed() for p in result.parameters.T])
     margins, _ = result.margins(problem.requirements, stall)
-    out = [result.performance(i, problem.requirements, stall) for i in range(len(result))]
-    return out, result.close_calls(margins, factor)
+    return result.performances(problem.requirements, stall), result.close_calls(margins, factor)
+
+
+@cache
+def _simulator(fidelity: str, settings: BatchSettings, max_time: float) -> BatchSimulator:
+    """One simulator per fidelity, grade and time limit, so repeated checks map nothing anew."""
+    return BatchSimulator(fidelity, settings, max_time)

@@ -54,6 +54,16 @@ def compiler() -> str | None:
     return None
 
 
+def keyed_path(name: str, *parts: str, suffix: str = "") -> Path:
+    """A file in the cache named by ``name`` and a hash of ``parts`` (and CasADi's version).
+
+    Anything that depends on what went into it (generated code, a serialised
+    NLP) gets a new name when any part changes, so a stale file is never read.
+    """
+    key = hashlib.sha256("\n".join([*parts, ca.__version__]).encode()).hexdigest()
+    return cache_dir() / f"{name}-{key[:20]}{suffix}"
+
+
 def source(functions: list[ca.Function], name: str) -> str:
     """The C code CasADi generates for ``functions``, as one translation unit."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -81,8 +91,7 @@ def compiled(functions: list[ca.Function], name: str) -> dict[str, ca.Function] 
     if cc is None:
         return None
     code = source(functions, name)
-    key = hashlib.sha256("\n".join([code, cc, *FLAGS, ca.__version__]).encode()).hexdigest()
-    library = cache_dir() / f"{name}-{key[:20]}.so"
+    library = keyed_path(name, code, cc, *FLAGS, suffix=".so")
     if not library.is_file():
         try:
             _compile(code, cc, library)

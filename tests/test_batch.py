@@ -221,3 +221,20 @@ def test_performances_give_the_simulation_s_margins_and_flag_close_calls(paper_l
     edge = base.with_values({"uav.stall_speed": need / base.requirements.stall_margin})
     perf, flagged = batch.performances(edge, params[:, [0]])
     assert flagged[0] and abs(perf[0].margins["release_speed"]) < 1e-5
+
+
+@pytest.mark.parametrize("name", ["paper_min_rail", "paper_max_mass"])
+def test_the_fast_check_of_a_verified_optimum_agrees_with_cvodes(name):
+    """The optimiser's re-simulation (CVODES) and the batch check of the same design."""
+    from catapult_opt import optimise
+
+    result = optimise(load_problem(name))
+    cvodes = result.verified.performance
+    perfs, close = batch.performances(result.problem,
+                                      np.asarray(result.solution.figures["parameters"])[:, None])
+    for f in COMPARED:
+        assert getattr(perfs[0], f) == pytest.approx(getattr(cvodes, f), rel=1e-6)
+    for k, m in cvodes.margins.items():
+        assert perfs[0].margins[k] == pytest.approx(m, abs=1e-6 * 40)
+    # paper_max_mass sits 1.8 mm/s above its speed limit: 30x the close-call band
+    assert not close[0]
