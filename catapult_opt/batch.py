@@ -151,6 +151,9 @@ class BatchResult:
         margins, limits = {}, {}
         for name, r in REQUIREMENTS.items():
             limit = r.limit(settings, figures)
+            if limit is not None and r.figure not in figures:
+                raise ValueError(f"requirement {name}: the batch simulator does not compute "
+                                 f"{r.figure}; simulate such launches event by event")
             if limit is not None:
                 margins[name] = np.asarray(r.margin(settings, figures), float)
                 limits[name] = np.broadcast_to(np.asarray(limit, float), (len(self),))

@@ -41,14 +41,17 @@ ALL = "all"
 
 
 # -- samples ----------------------------------------------------------------------------
+#: sections that describe studies of the launch, not the launch itself
+STUDIES = ("optimise", "sweep", "scenarios", "uncertainty")
+
+
 def launch_problem(problem: Problem) -> Problem:
-    """The problem without its optimise, sweep and uncertainty sections: one launch.
+    """The problem without its study sections (`STUDIES`): one launch.
 
     A sample's UAV mass may leave the optimise section's bounds, say, and still
     be a launch to simulate.
     """
-    doc = {k: v for k, v in problem.document.items()
-           if k not in ("optimise", "sweep", "uncertainty")}
+    doc = {k: v for k, v in problem.document.items() if k not in STUDIES}
     return from_dict(doc, problem.source)
 
 
