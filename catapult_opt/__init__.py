@@ -8,19 +8,21 @@ The public API::
     table = sweep(problem, vary={"uav.mass": "120:190:8"})  # a warm-started grid
     history = time_history(result)                # t, x, v, a, phase, forces, to rest
     write_report(result, "review.html")           # one self-contained HTML page
+    check = reliability("paper_reliability", samples=1000, seed=0)  # Monte Carlo
 """
 
 from .errors import ProblemError
 from .optimiser import OptimisationResult, Optimiser, optimise
 from .performance import Performance, simulate
 from .problem import Problem, load_problem
+from .reliability import ReliabilityResult, reliability
 from .sweep_table import SweepResult
 from .sweeps import sweep
 from .time_history import TimeHistory, time_history
 
 __all__ = ["OptimisationResult", "Optimiser", "Performance", "Problem", "ProblemError",
-           "SweepResult", "TimeHistory", "load_problem", "optimise", "simulate", "sweep",
-           "time_history", "write_report"]
+           "ReliabilityResult", "SweepResult", "TimeHistory", "load_problem", "optimise",
+           "reliability", "simulate", "sweep", "time_history", "write_report"]
 
 
 def write_report(result, path, **context):

@@ -29,6 +29,8 @@ from .settings import (
     ShootingGrid,
     SimulationSettings,
 )
+from .uncertainty import Uncertainty
+from .uncertainty import parse as parse_uncertainty
 from .vocabulary import DESIGN_VARIABLES, OBJECTIVES, Objective
 
 __all__ = ["OptimisationSettings", "Problem", "ProblemError", "SimulationSettings",
@@ -126,6 +128,8 @@ class Problem:
         The validated file with defaults filled in, for derived problems.
     source : str
         Where it came from (a path or ``"<dict>"``).
+    uncertainty : Uncertainty or None
+        The ``uncertainty`` section, if any: how inputs scatter.
     """
 
     name: str
@@ -138,6 +142,7 @@ class Problem:
     sweep: SweepSection | None
     document: dict
     source: str
+    uncertainty: Uncertainty | None = None
 
     def with_values(self, changes: dict[str, object]) -> Problem:
         """A new problem with dotted-path keys changed, e.g. ``{"uav.mass": 160.0}``."""
@@ -200,6 +205,11 @@ def from_dict(document, source: str = "<dict>") -> Problem:
     """Validate a problem given as a (parsed YAML) mapping."""
     errors: list[str] = []
     values = _validate(document, SCHEMA, "", errors)
+    if isinstance(document, dict):
+        # an empty uncertainty section is refused, not taken for an absent one
+        given = document.get("uncertainty", values.pop("uncertainty", None))
+        if "uncertainty" in document:
+            values["uncertainty"] = {} if given is None else given
     if errors:
         raise ProblemError(source, errors)
     problem = _build(values, source, errors)
@@ -265,6 +275,8 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
     optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
     sweep = _sweep(v["sweep"], errors) if v["sweep"] is not None else None
     cases = scenarios.parse(v["scenarios"], v, errors)
+    uncertainty = (parse_uncertainty(v["uncertainty"], FULL_ONLY, fidelity, errors)
+                   if v.get("uncertainty") is not None else None)
     if errors:
         return None  # type: ignore[return-value]
     env = dict(env, air_density=_air_density(env, fidelity))
@@ -277,7 +289,7 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
     )
     problem = Problem(v["name"], fidelity, launcher, Requirements(**v["requirements"]),
                       SimulationSettings(**v["simulation"]), optimisation, cases, sweep, v,
-                      source)
+                      source, uncertainty)
     if cases:
         _scenario_errors(problem, errors)
     return problem
@@ -521,3 +533,31 @@ def _cord_curve(spec, path: str, errors: list[str]) -> cord_data.CordCurve | Non
     errors.append(f"{path} = {spec!r}: expected {{points: [[m, N], ...]}} or "
                   "{coefficients: {a1, a2, a3}}")
     return None
+
+
+def with_numbers(problem: Problem, changes: dict[str, float]) -> Problem:
+    """``problem.with_values(changes)`` for numeric keys, validating only the keys changed.
+
+    The rest of the document was validated when ``problem`` was built, so only
+    each changed key's own check and the checks across keys (`_build`) run:
+    the same problem and the same errors as `Problem.with_values`, a few times
+    faster, for the many samples of a Monte Carlo run.
+    """
+    doc = dict(problem.document)
+    errors: list[str] = []
+    for path, value in changes.items():
+        *parents, leaf = path.split(".")
+        message = leaf_spec(path).check(value)
+        if message:
+            errors.append(f"{path} = {value!r}: {message}")
+        node = doc
+        for key in parents:
+            node[key] = dict(node[key])
+            node = node[key]
+        node[leaf] = value
+    if errors:
+        raise ProblemError(problem.source, errors)
+    built = _build(doc, problem.source, errors)
+    if errors:
+        raise ProblemError(problem.source, errors)
+    return built
