@@ -231,6 +231,7 @@ class SearchContext:
     cold: ColdStart
     simulator: Simulator
     settings: SearchSettings
+    fast: bool = False
 
     def feasible(self, sol: Solution) -> bool:
         """The solve converged with every requirement met (to the feasibility slack)."""
@@ -246,13 +247,22 @@ class SearchContext:
     def verify(self, sol: Solution) -> Verification:
         """Re-simulate a solution's design in every scenario against its figures."""
         return verify_scenarios(self.cases, sol.figures, self.simulator,
-                                self.settings.verify_tolerance)
+                                self.settings.verify_tolerance, self.fast)
 
 
 class Optimiser:
-    """Solves optimisation problems, keeping NLPs and simulators between calls."""
+    """Solves optimisation problems, keeping NLPs and simulators between calls.
 
-    def __init__(self):
+    Parameters
+    ----------
+    fast_verification : bool
+        Verify optima with the batch simulator first (`verify.verify`), the
+        event-driven simulator only for close calls: what pays over a sweep,
+        once the batch simulator's set-up (about 0.1 s) is spent.
+    """
+
+    def __init__(self, fast_verification: bool = False):
+        self.fast_verification = fast_verification
         self._simulators: dict = {}
         self.solves = 0
         self.iterations = 0
@@ -455,7 +465,7 @@ class Optimiser:
                 scale = max(abs(o.value(nlp.figures(cold.w0(), probe))), 1e-3)
             parameters = nlp_parameters(nlp, problem, space, scale)
             ctx = SearchContext(problem, cases, space, nlp, parameters, cold, simulator,
-                                settings)
+                                settings, self.fast_verification)
             search = self._search(ctx, warm.search if warm is not None else None)
             search.structure, search.grid, search.objective_scale = structure, grid, scale
             feasible = [r for r in search.counts if r.feasible]

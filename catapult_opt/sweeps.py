@@ -67,7 +67,7 @@ class PointSolver:
 
         self.base = from_dict(document, source)
         self.task = task
-        self.optimiser = Optimiser()
+        self.optimiser = Optimiser(fast_verification=True)
         self.tag = digest(self.base, task)
         self.warm = None     # the last converged result of this run
         self.memory = SweepMemory()  # warm starts and certified count sets along the run

@@ -22,6 +22,7 @@ import numpy as np
 from .performance import Performance, evaluate
 from .problem import Problem
 from .simulation import Simulator, Trajectory
+from .vocabulary import REQUIREMENTS
 
 #: NLP figure -> Performance attribute it is checked against
 COMPARED = {"rail_length": "rail_length", "release_speed": "release_speed",
@@ -38,8 +39,9 @@ class Verification:
         The simulation agrees with the NLP and meets every requirement.
     performance : Performance
         The simulation's figures and margins.
-    trajectory : Trajectory
-        The simulated launch.
+    trajectory : Trajectory or None
+        The simulated launch (None when the batch simulator's fast check
+        verified it).
     agreement : dict
         Relative difference of each compared figure, NLP against simulation.
     problems : list of str
@@ -91,11 +93,40 @@ class Verification:
         return out
 
 
+def fast_check_applies(problem: Problem) -> bool:
+    """The batch simulator can verify this problem's designs.
+
+    It computes the launch's figures and margins but no energy audit (the
+    efficiency objective needs one) and no structural loads (their limits).
+    """
+    o = problem.optimisation
+    if o is not None and o.objective.figure == "efficiency":
+        return False
+    return not any(getattr(problem.requirements, r.setting) is not None
+                   for r in REQUIREMENTS.values() if r.optional)
+
+
 def verify(problem: Problem, p: np.ndarray, nlp_figures: dict, simulator: Simulator,
-           tolerance: float) -> Verification:
-    """Simulate the design ``p`` and compare with the NLP's ``nlp_figures``."""
-    trajectory = simulator.run(p, until="farthest")
-    perf = evaluate(trajectory, problem, p)
+           tolerance: float, fast: bool = False) -> Verification:
+    """Simulate the design ``p`` and compare with the NLP's ``nlp_figures``.
+
+    With ``fast``, the batch simulator's compiled fixed-step integration
+    (verification grade, within 1e-6 of the event-driven simulator) checks the
+    design first; a close call (a margin within its error of a limit) or a
+    failed launch is simulated again by the event-driven simulator, which
+    stays the reference.  The fast check keeps no trajectory.
+    """
+    trajectory = None
+    if fast and fast_check_applies(problem):
+        from .batch import performances
+
+        perfs, close = performances(problem, np.asarray(p, float)[:, None])
+        perf = None if close[0] else perfs[0]
+    else:
+        perf = None
+    if perf is None:
+        trajectory = simulator.run(p, until="farthest")
+        perf = evaluate(trajectory, problem, p)
     problems = []
     if perf.failure:
         problems.append(f"the simulated launch fails: {perf.failure}")
@@ -113,7 +144,7 @@ def verify(problem: Problem, p: np.ndarray, nlp_figures: dict, simulator: Simula
 
 
 def verify_scenarios(cases: list, nlp_figures: dict, simulator: Simulator,
-                     tolerance: float) -> Verification:
+                     tolerance: float, fast: bool = False) -> Verification:
     """Verify a design in every scenario: ``cases`` are ``(name, Problem)``, nominal first.
 
     ``nlp_figures`` are the NLP's (with ``scenarios``, one figures dict each).
@@ -121,8 +152,9 @@ def verify_scenarios(cases: list, nlp_figures: dict, simulator: Simulator,
     verification in ``scenarios`` and every problem found, named by scenario.
     """
     if len(cases) == 1:
-        return verify(cases[0][1], nlp_figures["parameters"], nlp_figures, simulator, tolerance)
-    each = {name: verify(problem, figures["parameters"], figures, simulator, tolerance)
+        return verify(cases[0][1], nlp_figures["parameters"], nlp_figures, simulator, tolerance,
+                      fast)
+    each = {name: verify(problem, figures["parameters"], figures, simulator, tolerance, fast)
             for (name, problem), figures in zip(cases, nlp_figures["scenarios"])}
     nominal = each[cases[0][0]]
     problems = [f"scenario {name}: {text}" for name, v in each.items() for text in v.problems]
