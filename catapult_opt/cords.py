@@ -53,6 +53,14 @@ class CordCurve:
         x = np.asarray(elongation, dtype=float)
         return self.a1 * x + self.a2 * x**2 + self.a3 * x**3
 
+    @property
+    def residuals(self) -> np.ndarray:
+        """Force of the fit minus the data, N, at each data point (empty without data)."""
+        if not self.points:
+            return np.zeros(0)
+        x, force = np.array(self.points).T
+        return self.force(x) - force
+
     def work(self, elongation: float) -> float:
         """Work in J stored by one cord stretched from 0 to ``elongation`` m."""
         x = elongation

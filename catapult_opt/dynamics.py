@@ -81,6 +81,7 @@ PARAMETERS = (
     "thrust_decay",      # 1/v_S, s/m; 0: constant thrust
     "slider_speed_mass", # kg moving at the slider's speed: slider, pulley, cords/3, I/R^2
     "rope_speed_mass",   # kg moving at the rope's speed: running rope, I/R^2 of pulley 9
+    "mass_per_cord",     # kg of one cord; n of them count n m / 3 at the slider's speed
 )
 INDEX = {name: i for i, name in enumerate(PARAMETERS)}
 
@@ -181,6 +182,7 @@ def parameter_values(launcher: Launcher) -> np.ndarray:
         "slider_speed_mass": (c.slider_mass + c.travelling_pulley_mass + k.mass / 3
                               + _rotor(c.travelling_pulley_inertia, c.travelling_pulley_radius)),
         "rope_speed_mass": c.rope_mass + _rotor(c.fixed_pulley_inertia, c.fixed_pulley_radius),
+        "mass_per_cord": k.mass_per_cord,
     }
     for branch, prefix in (("loading", "load"), ("unloading", "unload")):
         for i, a in enumerate(getattr(k.model, branch).coefficients, start=1):
@@ -238,13 +240,16 @@ def effective_mass(x, p: Params, mode: Mode, fidelity: str):
     """M(x) and M'(x): kinetic energy = M(x) v^2 / 2, in kg and kg/m.
 
     The slider, the travelling pulley and the cords move at half the rope's
-    speed (the 2:1 reeving), so their masses count a quarter.
+    speed (the 2:1 reeving), so their masses count a quarter.  The cords given
+    per cord count n m / 3 (a third at their free end's speed), symbolic in
+    n, so that a free cord count carries its cords' inertia with it.
     """
     m = moving_mass(p, mode)
     if not _on(fidelity, "effective_mass"):
         return m, 0.0
     q2, dq2 = rope_speed_ratio_squared(x, p, fidelity)
-    machine = p.slider_speed_mass / 4 + p.rope_speed_mass
+    slider = p.slider_speed_mass + p.cord_count * p.mass_per_cord / 3
+    machine = slider / 4 + p.rope_speed_mass
     return m + machine * q2, machine * dq2
 
 

@@ -26,3 +26,15 @@ class SweepError(ValueError):
 
 class UsageError(Exception):
     """Bad command-line input."""
+
+
+class DataError(ValueError):
+    """A data file (a cord table, a launch record) that cannot be used.
+
+    ``errors`` lists each fault, each naming the line and column at fault.
+    """
+
+    def __init__(self, source: str, errors: list[str]):
+        self.source, self.errors = source, errors
+        super().__init__(f"{source}: " + ("\n  " if len(errors) > 1 else "")
+                         + "\n  ".join(errors))

@@ -109,6 +109,9 @@ class CordSet:
     force_scale : float
         Multiplies every cord's force, loading and unloading (temperature,
         ageing, batch scatter).
+    mass_per_cord : float
+        kg of one cord (instead of ``mass``): the cords' inertia then scales
+        with the count, also when the count is a design variable.
     """
 
     count: int
@@ -118,6 +121,7 @@ class CordSet:
     mass: float = 0.0
     pre_stretch: float = 0.0
     force_scale: float = 1.0
+    mass_per_cord: float = 0.0
 
 
 @dataclass(frozen=True)

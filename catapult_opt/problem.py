@@ -15,10 +15,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from . import calibration_section
 from . import cords as cord_data
 from .atmosphere import isa_density
+from .cord_files import check_curves, load_cord_file
 from .dynamics import CORRECTIONS, corrections_of, fidelity_name
-from .errors import GridError, ProblemError
+from .errors import DataError, GridError, ProblemError
 from .hardware import Catapult, CordSet, Environment, Launcher, Requirements, Uav
 from .schema import SCHEMA, Section, _did_you_mean, leaf_spec
 from .settings import (
@@ -109,6 +111,10 @@ class Problem:
         The validated file with defaults filled in, for derived problems.
     source : str
         Where it came from (a path or ``"<dict>"``).
+    calibration : CalibrationSection or None
+        The ``calibrate`` section, if any (`calibration_section`).
+    warnings : tuple of str
+        What the loader found doubtful but usable (cord data, ...).
     """
 
     name: str
@@ -120,6 +126,8 @@ class Problem:
     sweep: SweepSection | None
     document: dict
     source: str
+    calibration: object = None
+    warnings: tuple = ()
 
     def with_values(self, changes: dict[str, object]) -> Problem:
         """A new problem with dotted-path keys changed, e.g. ``{"uav.mass": 160.0}``."""
@@ -180,7 +188,7 @@ def from_dict(document, source: str = "<dict>") -> Problem:
     values = _validate(document, SCHEMA, "", errors)
     if errors:
         raise ProblemError(source, errors)
-    problem = _build(values, source, errors)
+    problem = _build(values, source, errors, [])
     if errors:
         raise ProblemError(source, errors)
     return problem
@@ -222,13 +230,13 @@ def _validate(node, section: Section, prefix: str, errors: list[str]) -> dict:
     return out
 
 
-def _build(v: dict, source: str, errors: list[str]) -> Problem:
+def _build(v: dict, source: str, errors: list[str], warnings: list[str]) -> Problem:
     """Turn validated values into hardware, checking what one key alone cannot."""
     uav, cat, cords, env = v["uav"], v["catapult"], v["cords"], v["environment"]
     if uav["stall_speed"] is None and uav["max_lift_coefficient"] is None:
         errors.append("uav.stall_speed: missing; give stall_speed (m/s) or "
                       "max_lift_coefficient (-) to compute it")
-    model = _cord_model(cords["curve"], errors)
+    model = _cord_model(cords["curve"], errors, _directory(source), warnings)
     if model is not None:
         strain_limit = model.max_elongation / model.reference_length
         if cords["stretch"] > strain_limit + 1e-12:
@@ -239,9 +247,14 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
     if cords["stretch"] > cords["max_stretch"]:
         errors.append(f"cords.stretch = {cords['stretch']!r}: beyond the cord maker's limit "
                       f"cords.max_stretch = {cords['max_stretch']!r}")
+    if cords["mass"] > 0 and cords["mass_per_cord"] > 0:
+        errors.append(f"cords.mass_per_cord = {cords['mass_per_cord']!r}: give either "
+                      f"cords.mass (all cords, kg) or cords.mass_per_cord, not both")
     fidelity = _fidelity(v, model, errors)
     optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
     sweep = _sweep(v["sweep"], errors) if v["sweep"] is not None else None
+    calibration = (calibration_section.parse(v["calibrate"], v, errors)
+                   if v["calibrate"] is not None else None)
     if errors:
         return None  # type: ignore[return-value]
     env = dict(env, air_density=_air_density(env, fidelity))
@@ -249,11 +262,19 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
         Uav(**uav),
         Catapult(**cat),
         CordSet(int(cords["count"]), cords["free_length"], cords["stretch"], model,
-                cords["mass"], cords["pre_stretch"], cords["force_scale"]),
+                cords["mass"], cords["pre_stretch"], cords["force_scale"],
+                cords["mass_per_cord"]),
         Environment(**env),
     )
     return Problem(v["name"], fidelity, launcher, Requirements(**v["requirements"]),
-                   SimulationSettings(**v["simulation"]), optimisation, sweep, v, source)
+                   SimulationSettings(**v["simulation"]), optimisation, sweep, v, source,
+                   calibration, tuple(warnings))
+
+
+def _directory(source: str) -> Path:
+    """Where a problem's relative paths start: its file's directory (else the current one)."""
+    path = Path(source)
+    return path.parent if source != "<dict>" and path.is_file() else Path.cwd()
 
 
 #: inputs of fidelity full -> the correction that uses them
@@ -267,10 +288,17 @@ FULL_ONLY = {
     "catapult.fixed_pulley_radius": "effective_mass",
     "catapult.rope_mass": "effective_mass",
     "cords.mass": "effective_mass",
+    "cords.mass_per_cord": "effective_mass",
     "cords.pre_stretch": "rope_geometry",
     "environment.altitude": "atmosphere",
     "environment.temperature_offset": "atmosphere",
 }
+#: of those, the inputs the paper's model takes too (the ISA density, without a correction)
+PAPER_TOO = ("environment.altitude", "environment.temperature_offset")
+#: the full model's masses and inertias: zero, when not given, leaves them out
+FULL_MASSES = ("catapult.slider_mass", "catapult.travelling_pulley_mass",
+               "catapult.travelling_pulley_inertia", "catapult.fixed_pulley_inertia",
+               "catapult.rope_mass", "cords.mass")
 
 
 def _fidelity(v: dict, model, errors: list[str]) -> str:
@@ -281,12 +309,20 @@ def _fidelity(v: dict, model, errors: list[str]) -> str:
     paper's model would silently drop them.
     """
     switches = v["corrections"] or {}
+    env = v["environment"]
+    if env["air_density"] is not None:
+        for key in ("altitude", "temperature_offset"):
+            if env[key] not in (None, 0.0):
+                errors.append(f"environment.{key} = {env[key]!r}: give either the ISA "
+                              "(altitude, temperature_offset) or air_density, not both")
     if v["fidelity"] == "paper":
         for key, value in switches.items():
             if value is not None:
                 errors.append(f"corrections.{key} = {value!r}: corrections apply to "
                               "fidelity full only; set fidelity: full")
         for path, correction in FULL_ONLY.items():
+            if path in PAPER_TOO:
+                continue
             group, key = path.split(".")
             value = v[group][key]
             if value is not None and value != leaf_spec(path).default:
@@ -295,7 +331,7 @@ def _fidelity(v: dict, model, errors: list[str]) -> str:
         return "paper"
     on = [c for c in CORRECTIONS if switches.get(c) is not False]
     fidelity = fidelity_name("full", on)
-    cat, cords, env = v["catapult"], v["cords"], v["environment"]
+    cat, cords = v["catapult"], v["cords"]
     for pulley in ("travelling_pulley", "fixed_pulley"):
         if cat[f"{pulley}_inertia"] > 0 and cat[f"{pulley}_radius"] is None:
             errors.append(f"catapult.{pulley}_radius: missing; expected a number > 0 (m), "
@@ -304,9 +340,6 @@ def _fidelity(v: dict, model, errors: list[str]) -> str:
         errors.append(f"cords.pre_stretch = {cords['pre_stretch']!r}: must be below "
                       f"cords.stretch = {cords['stretch']!r} (the cords must still "
                       "contract during the power stroke)")
-    if env["altitude"] is not None and env["air_density"] is not None:
-        errors.append(f"environment.altitude = {env['altitude']!r}: give either altitude "
-                      "(ISA density) or air_density, not both")
     if model is not None:
         # the cords can only pull: their curves must not go negative where used
         e = np.linspace(0.0, 1.5 * model.max_elongation, 301)[1:]
@@ -319,9 +352,15 @@ def _fidelity(v: dict, model, errors: list[str]) -> str:
 
 
 def _air_density(env: dict, fidelity: str) -> float:
-    """rho in kg/m^3: given, from the ISA at the altitude, or sea level."""
-    if env["altitude"] is not None and "atmosphere" in corrections_of(fidelity):
-        return isa_density(env["altitude"], env["temperature_offset"])
+    """rho in kg/m^3: given, from the ISA (altitude, temperature offset), or sea level.
+
+    Both fidelities take the ISA; under fidelity full with the atmosphere
+    correction switched off the ISA inputs are left out (what the
+    comparison of the corrections needs).
+    """
+    isa = env["altitude"] is not None or env["temperature_offset"] != 0.0
+    if isa and (fidelity == "paper" or "atmosphere" in corrections_of(fidelity)):
+        return isa_density(env["altitude"] or 0.0, env["temperature_offset"])
     return env["air_density"] if env["air_density"] is not None else 1.225
 
 
@@ -417,14 +456,29 @@ def _intervals(spec, errors: list[str]) -> tuple[int, int, int] | None:
     return tuple(int(spec.get(k, defaults[k])) for k in phases)  # type: ignore
 
 
-def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:
-    """A cord model from a shipped name or a mapping of loading/unloading curves."""
+def _cord_model(spec, errors: list[str], directory: Path, warnings: list[str]
+                ) -> cord_data.CordModel | None:
+    """A cord model from a shipped name, a cord file or a mapping of loading/unloading curves."""
+    if isinstance(spec, str) and spec.lower().endswith(".csv"):
+        path = directory / spec
+        if not path.is_file():
+            errors.append(f"cords.curve = {spec!r}: no such cord file (looked in "
+                          f"{directory}, the problem file's directory)")
+            return None
+        try:
+            model, notes = load_cord_file(path)
+        except DataError as err:
+            errors += [f"cords.curve = {spec!r}: {e}" for e in err.errors]
+            return None
+        warnings += [f"cords.curve: {note}" for note in notes]
+        return model
     if isinstance(spec, str):
         if spec in cord_data.SHIPPED_CURVES:
             return cord_data.shipped_cord(spec)
         hint = _did_you_mean(spec, cord_data.SHIPPED_CURVES)
         errors.append(f"cords.curve = {spec!r}: no shipped cord of that name{hint} "
-                      f"(shipped: {', '.join(cord_data.SHIPPED_CURVES)})")
+                      f"(shipped: {', '.join(cord_data.SHIPPED_CURVES)}; a cord file's name "
+                      "ends in .csv)")
         return None
     form = "a shipped name or {loading, unloading, reference_length[, max_elongation]}"
     if not isinstance(spec, dict) or set(spec) - {"loading", "unloading", "reference_length",
@@ -445,6 +499,14 @@ def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:
                 top.append(max(p[0] for p in curve.points))
     if len(curves) < 2:
         return None
+    given = {b: [(x, f, f"cords.curve.{b}.points[{i}]") for i, (x, f) in enumerate(c.points)]
+             for b, c in curves.items() if c.points}
+    found: list[str] = []
+    check_curves(given, float(reference), found, warnings)
+    if found:
+        errors += [e if e.startswith("cords.curve") else f"cords.curve.{e}"
+                   if e.split(":")[0] in curves else f"cords.curve: {e}" for e in found]
+        return None
     if not top:
         limit = spec.get("max_elongation")
         if not isinstance(limit, (int, float)) or isinstance(limit, bool) or limit <= 0:
@@ -459,13 +521,14 @@ def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:
 def _cord_curve(spec, path: str, errors: list[str]) -> cord_data.CordCurve | None:
     if isinstance(spec, dict) and set(spec) == {"points"}:
         points = spec["points"]
-        ok = (isinstance(points, list) and len(points) >= 3 and all(
+        ok = (isinstance(points, list) and len(points) >= 2 and all(
             isinstance(p, list) and len(p) == 2 and all(
                 isinstance(c, (int, float)) and not isinstance(c, bool) for c in p)
             for p in points))
         if ok:
             return cord_data.CordCurve.fit(points)
-        errors.append(f"{path}.points: expected at least 3 pairs [elongation m, force N]")
+        errors.append(f"{path}.points: expected a list of pairs [elongation m, force N], "
+                      "at least 4")
         return None
     if isinstance(spec, dict) and set(spec) == {"coefficients"}:
         c = spec["coefficients"]

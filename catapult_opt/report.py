@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict
 
+import numpy as np
+
 from .performance import Performance
 from .problem import Problem
 from .vocabulary import DESIGN_VARIABLES, REQUIREMENTS
@@ -47,6 +49,71 @@ def requirement_lines(perf: Performance, problem: Problem, tolerance: float = 0.
     return lines
 
 
+def cord_fit_lines(model) -> list[str]:
+    """The cord curves' fit: coefficients, correlation and residuals against the data."""
+    if not (model.loading.points or model.unloading.points):
+        return []
+    lines = [f"Cord '{model.name}' (measured on a {model.reference_length:g} m cord), "
+             "F1 = a1 x1 + a2 x1^2 + a3 x1^3"]
+    for branch in ("loading", "unloading"):
+        c = getattr(model, branch)
+        if not c.points:
+            continue
+        res = c.residuals
+        lines.append(f"  {branch:<10} a1 {c.a1:10.4f} N/m  a2 {c.a2:10.4f} N/m^2  a3 "
+                     f"{c.a3:9.4f} N/m^3  r = {c.correlation:.4f}; residuals rms "
+                     f"{np.sqrt(np.mean(res**2)):.4g} N, max {np.max(np.abs(res)):.4g} N "
+                     f"({len(res)} points)")
+    return lines
+
+
+def model_notes(problem: Problem, farthest_position: float | None = None) -> list[str]:
+    """Warnings about the model as the problem uses it, one line each.
+
+    The loader's warnings; under fidelity full, the masses left unset (zero);
+    and, where the cord polynomial is evaluated at negative elongations (the
+    paper's model for x < 0), how much stiffer than measured it makes the cords.
+    """
+    from .dynamics import Mode, corrections_of
+    from .problem import FULL_MASSES
+
+    notes = list(problem.warnings)
+    on = corrections_of(problem.fidelity)
+    doc = problem.document
+    if "effective_mass" in on:
+        unset = [path for path in FULL_MASSES
+                 if not doc[path.split(".")[0]][path.split(".")[1]]]
+        if "cords.mass" in unset and doc["cords"]["mass_per_cord"]:
+            unset.remove("cords.mass")
+        if unset:
+            notes.append("fidelity full: unset, so taken as zero: " + ", ".join(unset))
+    if "thrust_decay" in on and doc["uav"]["thrust_zero_speed"] is None:
+        notes.append("fidelity full: uav.thrust_zero_speed unset, so the thrust is constant")
+    if "mirror" not in on and farthest_position is not None and farthest_position < 0:
+        k = problem.launcher.cords
+        branch = Mode(True, -1, -1).branch(problem.fidelity)
+        c = getattr(k.model, branch)
+        e = -farthest_position / 2 * k.model.reference_length / k.free_length
+        printed = c.a1 - c.a2 * e + c.a3 * e**2
+        mirror = c.a1 + c.a2 * e + c.a3 * e**2
+        notes.append(f"the paper's cord polynomial is evaluated beyond its data for x < 0 "
+                     f"(elongation down to {farthest_position / 2:.3f} m at the farthest point "
+                     f"x = {farthest_position:.3f} m; the data start at 0): there the cords "
+                     f"come out {printed / mirror:.2f} times as stiff as the mirror of the "
+                     f"measured {branch} curve, and the overrun and the rail short; fidelity "
+                     "full (correction mirror) uses the measured curve")
+    return notes
+
+
+def _notes_block(problem: Problem, farthest_position: float | None) -> list[str]:
+    import textwrap
+
+    notes = model_notes(problem, farthest_position)
+    return ["", "Warnings"] + [textwrap.fill(n, 96, initial_indent="  ",
+                                             subsequent_indent="    ") for n in notes] \
+        if notes else []
+
+
 def simulation_report(problem: Problem, perf: Performance) -> str:
     """The short report of `catapult-opt simulate`."""
     lines = [f"{problem.name}  (fidelity: {problem.fidelity})", "", "Launch"]
@@ -71,6 +138,8 @@ def simulation_report(problem: Problem, perf: Performance) -> str:
                   f"  ({e['residual_relative']:.2e} of A_C + A_T)",
                   f"  efficiency eta = E_KF / (A_C + A_T) = {perf.energy.efficiency:.4f}"]
     lines += ["", "Requirements"] + requirement_lines(perf, problem)
+    fit = cord_fit_lines(problem.launcher.cords.model)
+    lines += ([""] + fit if fit else []) + _notes_block(problem, perf.farthest_position)
     verdict = "all requirements hold" if perf.feasible else "REQUIREMENTS NOT MET"
     return "\n".join(lines + ["", verdict])
 
@@ -144,6 +213,7 @@ def optimisation_report(result) -> str:
                                                                               tol)
     if result.diagnosis:
         lines += ["", "Diagnosis"] + [f"  {line}" for line in result.diagnosis]
+    lines += _notes_block(problem, check.performance.farthest_position if check else None)
     s = result.solver
     lines += ["", f"Solver: {s['solves']} IPOPT solves, {s['iterations']} iterations, "
                   f"{s['time']:.3f} s (NLP build {s['build_time']:.3f} s); grid "
@@ -182,13 +252,25 @@ def sweep_report(result) -> str:
     return "\n".join(lines)
 
 
-def problem_yaml(problem: Problem, header: str) -> str:
-    """A problem as a YAML problem file, keys left at their defaults omitted."""
+def problem_yaml(problem: Problem, header: str, directory=None) -> str:
+    """A problem as a YAML problem file, keys left at their defaults omitted.
+
+    A cord file (``cords.curve: my_cord.csv``) is named relative to
+    ``directory``, where the file is to be written (default: as given).
+    """
+    import os
+    from pathlib import Path
+
     import yaml
 
     from .schema import walk
 
     defaults = {path: spec.default for path, spec in walk()}
+    curve = problem.document["cords"]["curve"]
+    if directory is not None and isinstance(curve, str) and curve.lower().endswith(".csv"):
+        here = Path(problem.source).parent / curve
+        moved = os.path.relpath(here.resolve(), Path(directory).resolve())
+        problem = problem.with_values({"cords.curve": Path(moved).as_posix()})
 
     def present(node, prefix=""):
         out = {}

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 from .settings import (
     TRANSCRIBED_PHASES,
+    FitSettings,
     IpoptSettings,
     SearchSettings,
     ShootingGrid,
@@ -166,9 +167,10 @@ _GRID = ShootingGrid()
 
 SCHEMA = Section("A problem file.", {
     "name": Text("A label for reports.", default="catapult problem"),
-    "fidelity": Choice(("paper", "full"), "Model fidelity: 'paper' is the paper's eq. (32) as "
-                       "printed; 'full' applies the corrections below (README: the full "
-                       "model).", default="paper", required=False),
+    "fidelity": Choice(("paper", "full"), "Model fidelity: 'full' (the default) applies the "
+                       "corrections below (README: the full model), the masses it needs "
+                       "zero unless given; 'paper' is the paper's eq. (32) as printed.",
+                       default="full", required=False),
     "corrections": Section("Fidelity full only: switch each correction on (true, the "
                            "default) or off; all off is the paper's model.", {
         "rope_geometry": Flag("Cord elongation from the rope, (sqrt(x^2+d^2) - d)/2 plus "
@@ -245,7 +247,9 @@ SCHEMA = Section("A problem file.", {
         "max_stretch": Number("-", "The cord maker's limit on the stretch (fraction of b0); "
                               "bounds cords.stretch, also as a design variable.", **POSITIVE,
                               default=0.8, required=False),
-        "curve": Custom("Force-elongation curves: a shipped name ('paper-d30'), or "
+        "curve": Custom("Force-elongation curves: a shipped name ('paper-d30'), a cord file "
+                        "in the shipped format ('my_cord.csv', relative to the problem "
+                        "file; docs/calibration.md), or "
                         "{loading: ..., unloading: ...} each {points: [[m, N], ...]} or "
                         "{coefficients: {a1: N/m, a2: N/m^2, a3: N/m^3}}, with "
                         "reference_length (m) of the measured cord.",
@@ -253,6 +257,10 @@ SCHEMA = Section("A problem file.", {
         "mass": Number("kg", "All the cords together (fidelity full); a cord fixed at one "
                        "end counts a third at the slider's speed.", low=0.0, default=0.0,
                        required=False),
+        "mass_per_cord": Number("kg", "One cord's mass, instead of cords.mass (fidelity "
+                                "full): the cords' inertia then scales with the count, also "
+                                "when the count is a design variable.", low=0.0, default=0.0,
+                                required=False),
         "force_scale": Number("-", "Multiplies every cord's force, loading and unloading: "
                               "temperature (stiffer when cold), ageing (softer), batch "
                               "scatter; 1 is the cord as measured.", low=0.0, high=5.0,
@@ -265,11 +273,13 @@ SCHEMA = Section("A problem file.", {
     "environment": Section("Air and gravity.", {
         "air_density": Number("kg/m^3", "Air density rho; 1.225 when neither it nor "
                               "altitude is given.", **POSITIVE, required=False),
-        "altitude": Number("m", "Instead of air_density (fidelity full, atmosphere): rho "
-                           "from the ISA troposphere at this altitude.", low=0.0,
-                           high=11000.0, required=False),
-        "temperature_offset": Number("K", "ISA + dT with altitude.", low=-80.0, high=80.0,
-                                     default=0.0, required=False),
+        "altitude": Number("m", "Instead of air_density (both fidelities): rho from the "
+                           "ISA troposphere at this altitude (ignored by fidelity full with "
+                           "the atmosphere correction off).", low=0.0, high=11000.0,
+                           required=False),
+        "temperature_offset": Number("K", "ISA + dT, instead of air_density: at "
+                                     "environment.altitude, sea level if none.", low=-80.0,
+                                     high=80.0, default=0.0, required=False),
         "gravity": Number("m/s^2", "Gravitational acceleration g.", **POSITIVE, default=9.81,
                           required=False),
         "headwind": Number("m/s", "Wind along the launch direction, against the launch "
@@ -331,6 +341,36 @@ SCHEMA = Section("A problem file.", {
             "series": Text("Column giving one curve per value; default: the second swept "
                            "path, if any."),
         }, required=False),
+    }, required=False),
+    "calibrate": Section("Calibration from launch records (catapult-opt calibrate; "
+                         "docs/calibration.md).", {
+        "parameters": Custom("The keys to fit, each '<path>: {min: .., max: ..}' in the key's "
+                             "own unit, the value given above being the first guess: any "
+                             "numeric key the equation of motion is linear in, e.g. "
+                             "catapult.friction, cords.force_scale, uav.drag_coefficient, "
+                             "catapult.slider_mass.", "a mapping of path -> {min, max}",
+                             required=True),
+        "runs": Custom("The launch records, each '<file.csv>: {<path>: value, ...}' with "
+                       "that run's own values (its uav.mass, catapult.release_position, ...; "
+                       "{} for none), files relative to the problem file; --data FILE "
+                       "takes FILE instead, with the values of the entry of its name.",
+                       "a mapping of file -> {path: value}", default={}),
+        "noise": Section("Standard deviation of each channel's measurement noise; estimated "
+                         "from each run's residuals when not given.", {
+            "position": Number("m", "Of the position (travel) channel.", **POSITIVE,
+                               required=False),
+            "speed": Number("m/s", "Of the speed channel.", **POSITIVE, required=False),
+            "acceleration": Number("m/s^2", "Of the acceleration channel.", **POSITIVE,
+                                   required=False),
+        }, required=False),
+        "max_step": Number("s", "Longest RK4 step between the records' samples.", low=1e-5,
+                           high=0.02, default=default(FitSettings, "max_step"),
+                           required=False),
+        "correlation_limit": Number("-", "Fitted parameters correlated beyond this are "
+                                    "reported as not told apart by the records.", low=0.5,
+                                    high=1.0, high_open=True,
+                                    default=default(FitSettings, "correlation_limit"),
+                                    required=False),
     }, required=False),
     "simulation": Section("Numerical settings of the event-driven simulation.", {
         "step": Number("s", "Output grid spacing (and event bracket).", low=1e-5, high=0.05,

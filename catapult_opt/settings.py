@@ -145,3 +145,61 @@ def default(cls, name: str):
         if f.name == name:
             return f.default
     raise KeyError(name)
+
+
+@dataclass(frozen=True)
+class FitSettings:
+    """Numerics of a calibration (the ``calibrate`` section and the fit's own).
+
+    Attributes
+    ----------
+    max_step : float
+        Longest RK4 step in s between two nodes of the fit's shooting grid
+        (the records' samples and the phase ends).
+    gap_nodes : int
+        Shooting intervals of a phase that no sample falls in.
+    correlation_limit : float
+        |correlation| beyond which two fitted parameters are reported as not
+        told apart by the records.
+    reassignments : int
+        Times the samples may be assigned anew to the phases when the fitted
+        phase ends move past a sample.
+    reweightings : int
+        Times the noise of each run's channels is estimated anew from its
+        residuals (when the problem gives none).
+    confidence : float
+        Level of the reported intervals.
+    quantile : float
+        The standard normal quantile of that level (two-sided).
+    singular : float
+        Smallest eigenvalue of the normalised information matrix, relative to
+        its largest, below which a combination of parameters is not identifiable.
+    tolerance, acceptable_tolerance : float
+        IPOPT's ``tol`` and ``acceptable_tol``.
+    max_iterations : int
+        IPOPT iterations per solve.
+    """
+
+    max_step: float = 2e-3
+    gap_nodes: int = 8
+    correlation_limit: float = 0.99
+    reassignments: int = 4
+    reweightings: int = 1
+    confidence: float = 0.95
+    quantile: float = 1.959963984540054
+    singular: float = 1e-12
+    tolerance: float = 1e-8
+    acceptable_tolerance: float = 1e-4
+    max_iterations: int = 200
+
+    def ipopt_options(self, hessian) -> dict:
+        """CasADi ``nlpsol`` options: IPOPT with the Gauss-Newton Hessian ``hessian``.
+
+        The first acceptable iterate ends a solve: the first solves, with the
+        samples not yet in their phases, converge only linearly (large residuals),
+        and serve just to place the phase ends.
+        """
+        return {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                "ipopt.tol": self.tolerance, "ipopt.acceptable_tol": self.acceptable_tolerance,
+                "ipopt.acceptable_iter": 1, "ipopt.max_iter": self.max_iterations,
+                "ipopt.mu_strategy": "adaptive", "hess_lag": hessian}
