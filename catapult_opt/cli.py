@@ -11,7 +11,7 @@ import os
 import sys
 from pathlib import Path
 
-from .errors import ProblemError, UsageError
+from .errors import DataError, ProblemError, UsageError
 from .problem import load_problem, resolve
 
 
@@ -100,7 +100,8 @@ def cmd_optimise(args) -> int:
         write_atomic(args.design, problem_yaml(
             result.design_problem(),
             f"{problem.name}: the verified optimum of '{problem.optimisation.objective.text}'\n"
-            f"from {path.name}; re-check it with: catapult-opt simulate {args.design}"))
+            f"from {path.name}; re-check it with: catapult-opt simulate {args.design}",
+            Path(args.design).parent))
         print(f"wrote {args.design}")
     if args.plots and result.solution is not None:
         o = problem.optimisation
@@ -123,6 +124,37 @@ def cmd_compare(args) -> int:
     print(comparison_report(result))
     _write_json(args.json, result.to_dict())
     return 0
+
+
+def cmd_calibrate(args) -> int:
+    from .calibration import calibrate
+    from .calibration_plots import calibration_figures
+    from .calibration_report import calibration_report
+    from .files import write_atomic
+    from .report import problem_yaml
+
+    path, problem = _problem(args, args.json, args.out)
+    for data in args.data or []:
+        if args.out and Path(data).resolve() == Path(args.out).resolve():
+            raise UsageError(f"--out {args.out} is the record {data}; choose another path")
+        if not Path(data).is_file():
+            raise UsageError(f"--data {data}: no such file")
+    result = calibrate(problem, data=args.data)
+    print(calibration_report(result))
+    _write_json(args.json, result.to_dict())
+    if args.out:
+        fitted = "\n".join(f"  {k} = {result.values[k]:.6g} (95 %: {lo:.6g} to {hi:.6g})"
+                           for k in result.keys for lo, hi in [result.intervals[k]])
+        records = ", ".join(run.record.name for run in result.runs)
+        write_atomic(args.out, problem_yaml(
+            result.calibrated_problem(),
+            f"{problem.name}: calibrated from {records} ({path.name}), fitted:\n{fitted}\n"
+            f"simulate it with: catapult-opt simulate {args.out}", Path(args.out).parent))
+        print(f"wrote {args.out}")
+    if args.plots:
+        files = calibration_figures(result, args.plots)
+        print(f"wrote {len(files)} figures to {args.plots}")
+    return 0 if result.ok else 1
 
 
 def cmd_sweep(args) -> int:
@@ -192,6 +224,18 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--no-breakdown", action="store_true",
                      help="only paper and full, not each correction")
     cmp.set_defaults(run=cmd_compare)
+    cal = sub.add_parser("calibrate", help="fit the problem's calibrate.parameters to launch "
+                         "records")
+    cal.add_argument("problem", help="problem file with a calibrate section, or the name of a "
+                     "shipped one")
+    cal.add_argument("--data", action="append", metavar="FILE",
+                     help="a launch record (CSV); repeat for several runs; default: the "
+                     "section's calibrate.runs")
+    cal.add_argument("--out", metavar="OUT", help="write the calibrated problem file, for "
+                     "simulate and optimise")
+    cal.add_argument("--json", metavar="OUT", help="write the fit as JSON")
+    cal.add_argument("--plots", metavar="DIR", help="write each record against the fit as PNG")
+    cal.set_defaults(run=cmd_calibrate)
     swp = sub.add_parser("sweep", help="solve the problem over a grid of parameter values")
     swp.add_argument("problem", help="problem file, or the name of a shipped problem")
     swp.add_argument("--vary", action="append", metavar="PATH=START:STOP:COUNT",
@@ -215,7 +259,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except (ProblemError, UsageError) as err:
+    except (ProblemError, UsageError, DataError) as err:
         if args.debug:
             raise
         print(f"error: {err}", file=sys.stderr)

@@ -1,0 +1,624 @@
+"""Calibration: the model fitted to a catapult's own launch records.
+
+`calibrate` fits the problem's ``calibrate.parameters`` (any numeric keys
+the equation of motion is linear in: friction, cord force scale, drag
+coefficient, masses, ...) to one or more launch records (`records`), each
+run with its own values (its mass, its release position), by the
+least-squares NLP of `calibration_nlp`.  Then:
+
+- the samples are assigned to the phases anew from the fitted phase ends,
+  and the fit repeated, until each sample lies in the phase whose mode
+  predicts it;
+- unless the problem gives the noise of a channel, it is estimated from
+  each run's residuals (RMS per run and channel) and the fit repeated with
+  those weights;
+- the covariance of the fitted keys is the Gauss-Newton one, s^2 (J' J)^-1,
+  with J the weighted residuals' Jacobian along the shooting constraints and
+  s^2 the residuals' mean square per degree of freedom (1 when the noise is
+  given); 95 % intervals are the estimate +- 1.96 standard errors;
+- every run is simulated again by the event-driven simulator at the fitted
+  values, and its channels compared with the NLP's.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .calibration_nlp import CalibrationNLP, RunPlan, Structure, channel_values
+from .calibration_section import Run
+from .dynamics import PARAMETERS, Params, parameter_values, start_position
+from .errors import DataError, ProblemError
+from .phases import LAUNCH_SEQUENCE
+from .problem import Problem, load_problem
+from .records import CHANNELS, LaunchRecord, read_record
+from .settings import FitSettings
+from .simulation import Simulator, Trajectory
+
+#: first weights of channels whose noise is to be estimated: sigma in SI units
+START_NOISE = {"position": 0.01, "speed": 0.1, "acceleration": 1.0}
+#: the events that end the launch phases, in the simulation's names
+PHASE_ENDS = ("position (1)", "release", "farthest")
+
+
+@dataclass
+class RunFit:
+    """One run's record and fit.
+
+    Attributes
+    ----------
+    record : LaunchRecord
+        The measurements.
+    values : dict
+        The run's own problem values (``calibrate.runs``).
+    phase : numpy.ndarray
+        The phase (0, 1, 2) of each sample; -1 for samples after the farthest
+        point (3), which are not fitted.
+    label : str
+        The record's file as the problem (or ``--data``) names it.
+    fitted : dict
+        Channel -> the fit's value at each fitted sample.
+    residuals : dict
+        Channel -> fitted minus measured at each fitted sample, SI units.
+    noise : dict
+        Channel -> sigma used as its weight (given or estimated), SI units.
+    estimated : dict
+        Channel -> whether its sigma was estimated from the residuals.
+    phase_ends : tuple of float
+        s: the fitted times of position (1), release, the farthest point
+        (as far as the record reaches).
+    trajectory : Trajectory or None
+        The event-driven simulation at the fitted values.
+    simulated : dict
+        Channel -> the simulation's value at each fitted sample.
+    """
+
+    record: LaunchRecord
+    values: dict
+    phase: np.ndarray
+    label: str = ""
+    fitted: dict = field(default_factory=dict)
+    residuals: dict = field(default_factory=dict)
+    noise: dict = field(default_factory=dict)
+    estimated: dict = field(default_factory=dict)
+    phase_ends: tuple = ()
+    trajectory: Trajectory | None = None
+    simulated: dict = field(default_factory=dict)
+
+    @property
+    def used(self) -> np.ndarray:
+        """Which samples are fitted."""
+        return self.phase >= 0
+
+    def rms(self, channel: str) -> float:
+        """Residual RMS of a channel, SI units."""
+        return float(np.sqrt(np.mean(self.residuals[channel] ** 2)))
+
+    def agreement(self, channel: str) -> float:
+        """Largest |NLP - simulation| of a channel, in its sigma."""
+        if channel not in self.simulated:
+            return float("nan")
+        return float(np.max(np.abs(self.fitted[channel] - self.simulated[channel]))
+                     / self.noise[channel])
+
+
+@dataclass
+class CalibrationResult:
+    """The fit: values, intervals, correlations, residuals, warnings.
+
+    Attributes
+    ----------
+    problem : Problem
+        The problem calibrated (its values are the fit's first guess).
+    keys : tuple of str
+        The fitted keys, in the order of the section.
+    start, values : dict
+        Key -> first guess / fitted value, in the key's unit.
+    bounds : dict
+        Key -> ``(min, max)``.
+    standard_errors : dict
+        Key -> standard error (NaN when it cannot be told, or at a bound).
+    intervals : dict
+        Key -> ``(low, high)``, the 95 % confidence interval.
+    correlation : numpy.ndarray
+        Correlation matrix of the fitted keys (NaN rows for keys at a bound).
+    covariance : numpy.ndarray
+        In the keys' units.
+    runs : list of RunFit
+    chi2 : float
+        Sum of the squared weighted residuals.
+    dof : int
+        Measurements less fitted keys.
+    warnings : list of str
+    solver : dict
+        ``solves``, ``iterations``, ``time`` (s), ``build_time`` (s), ``success``,
+        ``status``.
+    at_bound : tuple of str
+        The keys the fit left at a bound (no interval).
+    """
+
+    problem: Problem
+    keys: tuple
+    start: dict
+    values: dict
+    bounds: dict
+    standard_errors: dict
+    intervals: dict
+    correlation: np.ndarray
+    covariance: np.ndarray
+    runs: list
+    chi2: float
+    dof: int
+    warnings: list
+    solver: dict
+    at_bound: tuple = ()
+
+    @property
+    def ok(self) -> bool:
+        """IPOPT converged and the re-simulation agrees with the fit."""
+        return self.solver["success"] and all(
+            not run.agreement(c) > 0.1 for run in self.runs for c in run.residuals)
+
+    def calibrated_problem(self) -> Problem:
+        """The problem with the fitted values put in and no ``calibrate`` section."""
+        return self.problem.with_values({**self.values, "calibrate": None})
+
+    def to_dict(self) -> dict:
+        """Plain data for JSON (SI units, keys in their own units)."""
+        return {
+            "problem": self.problem.name, "fidelity": self.problem.fidelity,
+            "parameters": {k: {"start": self.start[k], "value": self.values[k],
+                               "standard_error": self.standard_errors[k],
+                               "interval_95": list(self.intervals[k]),
+                               "bounds": list(self.bounds[k]),
+                               "at_bound": k in self.at_bound} for k in self.keys},
+            "correlation": self.correlation.tolist(),
+            "runs": [{"data": r.label, "values": r.values,
+                      "samples": len(r.record), "fitted_samples": int(r.used.sum()),
+                      "phase_ends": list(r.phase_ends),
+                      "rms": {c: r.rms(c) for c in r.residuals},
+                      "noise": dict(r.noise), "noise_estimated": dict(r.estimated),
+                      "simulation_agreement_sigma": {c: r.agreement(c) for c in r.residuals}}
+                     for r in self.runs],
+            "chi2": self.chi2, "dof": self.dof, "warnings": self.warnings,
+            "solver": self.solver, "ok": self.ok,
+        }
+
+
+class Calibrator:
+    """Fits; keeps the NLPs (one per `Structure`) and simulators it builds."""
+
+    def __init__(self):
+        self._nlps: dict = {}
+        self._simulators: dict = {}
+
+    def nlp(self, structure: Structure) -> CalibrationNLP:
+        if structure not in self._nlps:
+            self._nlps[structure] = CalibrationNLP(structure)
+        return self._nlps[structure]
+
+    def simulator(self, problem: Problem) -> Simulator:
+        key = (problem.fidelity, problem.simulation)
+        if key not in self._simulators:
+            self._simulators[key] = Simulator(problem.fidelity, problem.simulation)
+        return self._simulators[key]
+
+    def calibrate(self, problem: Problem | str | Path, data=None, records=None
+                  ) -> CalibrationResult:
+        """Fit ``problem``'s ``calibrate.parameters`` to launch records.
+
+        Parameters
+        ----------
+        problem : Problem, or a path or shipped name
+        data : list of paths, optional
+            The records (instead of the section's ``runs``); each takes the
+            values of the section's entry of the same file name.
+        records : list of LaunchRecord, optional
+            Records already read, with the section's runs in the same order
+            (or ``data``'s): for repeated fits of one set of runs.
+        """
+        if not isinstance(problem, Problem):
+            problem = load_problem(problem)
+        section = problem.calibration
+        if section is None:
+            raise ProblemError(problem.source, [
+                "calibrate: missing section; add calibrate.parameters (the keys to fit, "
+                "with bounds) and calibrate.runs (docs/calibration.md)"])
+        runs = _runs(problem, section, data)
+        if records is None:
+            records = [read_record(path) for _, path in runs]
+        keys = tuple(section.parameters)
+        for record in records:
+            if len(record) < len(keys):
+                raise DataError(record.source, [
+                    f"{len(record)} samples at t >= 0, fewer than the {len(keys)} "
+                    "parameters to fit"])
+        fit = _Fit(self, problem, section.settings, keys, section.parameters)
+        return fit.run([run for run, _ in runs], records, section.noise)
+
+
+def calibrate(problem: Problem | str | Path, data=None,
+              calibrator: Calibrator | None = None) -> CalibrationResult:
+    """Fit the problem's ``calibrate`` section to its launch records (or ``data``).
+
+    See `Calibrator.calibrate`.
+    """
+    return (calibrator or Calibrator()).calibrate(problem, data)
+
+
+def _runs(problem: Problem, section, data) -> list[tuple[Run, Path]]:
+    """Each run and the path of its record."""
+    if data:
+        out = []
+        for path in data:
+            run = section.run_for(str(path))
+            out.append((Run(str(path), run.values if run else {}), Path(path)))
+        return out
+    if not section.runs:
+        raise ProblemError(problem.source, [
+            "calibrate.runs: no launch records; name them there (file: {values}) or give "
+            "them on the command line (--data FILE)"])
+    base = Path(problem.source).parent
+    return [(run, base / run.data) for run in section.runs]
+
+
+def _key_value(problem: Problem, path: str):
+    group, key = path.split(".")
+    return problem.document[group][key]
+
+
+class _Fit:
+    """One calibration: the runs' model maps, the solves, the statistics."""
+
+    def __init__(self, calibrator: Calibrator, problem: Problem, settings: FitSettings,
+                 keys: tuple, bounds: dict):
+        self.calibrator, self.problem, self.settings = calibrator, problem, settings
+        self.keys, self.bounds = keys, bounds
+        self.theta0 = np.array([float(_key_value(problem, k)) for k in keys])
+        lo, hi = (np.array([bounds[k][i] for k in keys]) for i in (0, 1))
+        self.scale = np.maximum(np.abs(self.theta0), (hi - lo) / 10)
+        self.lower, self.upper = lo / self.scale, hi / self.scale
+        self.solves = self.iterations = 0
+        self.solve_time = self.build_time = 0.0
+
+    # -- the model of each run ----------------------------------------------------------
+    def _run_problem(self, run: Run) -> Problem:
+        try:
+            return self.problem.with_values(run.values)
+        except ProblemError as err:
+            raise ProblemError(self.problem.source, [f"calibrate.runs.{run.data}: {e}"
+                                                     for e in err.errors]) from None
+
+    def _affine(self, problem: Problem) -> tuple[np.ndarray, np.ndarray]:
+        """p0 and J with p(theta) = p0 + J (theta - theta0); refuses keys it is not linear in."""
+        def values(changes: dict) -> np.ndarray:
+            try:
+                return parameter_values(problem.with_values(changes).launcher)
+            except ProblemError as err:
+                at = ", ".join(f"{k} = {v:g}" for k, v in changes.items())
+                raise ProblemError(self.problem.source, [
+                    f"calibrate.parameters: at {at}: {e}" for e in err.errors]) from None
+
+        base = parameter_values(problem.launcher)
+        jac = np.zeros((len(PARAMETERS), len(self.keys)))
+        steps = {}
+        for i, key in enumerate(self.keys):
+            lo, hi = self.bounds[key]
+            t0 = self.theta0[i]
+            delta = hi - t0 if hi - t0 >= t0 - lo else lo - t0
+            jac[:, i] = (values({key: t0 + delta}) - base) / delta
+            steps[key] = t0 + delta / 2
+            where = f"calibrate.parameters.{key}"
+            if not np.any(jac[:, i]):
+                raise ProblemError(self.problem.source, [
+                    f"{where}: does not enter the launch's equation of motion (under fidelity "
+                    f"{problem.fidelity}), so no record can tell it"])
+            half = values({key: t0 + delta / 2})
+            if not np.allclose(half, base + jac[:, i] * delta / 2, rtol=1e-9, atol=1e-12):
+                raise ProblemError(self.problem.source, [
+                    f"{where}: the equation of motion is not linear in it, which the fit "
+                    "needs; fit a key that enters it linearly (e.g. a coefficient, a mass, "
+                    "a force)"])
+        both = values(steps)
+        expected = base + jac @ (np.array(list(steps.values())) - self.theta0)
+        if not np.allclose(both, expected, rtol=1e-9, atol=1e-12):
+            raise ProblemError(self.problem.source, [
+                f"calibrate.parameters: the equation of motion is not linear in "
+                f"{', '.join(self.keys)} together (a product of two of them); fit one of "
+                "each such pair"])
+        return base, jac
+
+    def p_of(self, r: int, theta: np.ndarray) -> np.ndarray:
+        return self.p0[r] + self.jac[r] @ (theta - self.theta0)
+
+    # -- plans and guesses --------------------------------------------------------------
+    def _simulate(self, r: int, theta: np.ndarray) -> tuple[Trajectory, list[float]]:
+        sim = self.calibrator.simulator(self.run_problems[r])
+        trajectory = sim.run(self.p_of(r, theta), until="farthest")
+        ends = [e["t"] for kind in PHASE_ENDS if (e := trajectory.event(kind)) is not None]
+        return trajectory, ends
+
+    def _plan(self, r: int, phase: np.ndarray, ends: list[float]) -> RunPlan:
+        t = self.records[r].time
+        spacing = float(np.median(np.diff(t))) if len(t) > 1 else self.settings.max_step
+        substeps = max(1, min(50, math.ceil(spacing / self.settings.max_step - 1e-9)))
+        longest = substeps * self.settings.max_step
+        n_phases = int(phase.max()) + 1
+        samples, pieces = [], []
+        def cut(length: float) -> int:
+            return max(1, math.ceil(length / longest - 1e-9))
+
+        for k in range(n_phases):
+            times = t[phase == k]
+            if times.size:
+                # between samples as their spacing needs; a phase's first and last gap
+                # (to a phase end) as the spacing next to it, whatever the guess's ends
+                inner = [cut(b - a) for a, b in zip(times[:-1], times[1:])]
+                first = cut(times[0]) if k == 0 else (inner[0] if inner else 1)
+                gaps = [first, *inner, inner[-1] if inner else 1]
+            else:  # no sample: a fixed count, in steps of gap_nodes as the guess needs
+                n = self.settings.gap_nodes
+                length = ends[k] - (ends[k - 1] if k else 0.0)
+                gaps = [n * max(1, math.ceil(length / (n * longest) - 1e-9))]
+            samples.append(int(times.size))
+            pieces.append(tuple(gaps))
+        channels = tuple(c for c in CHANNELS if c in self.records[r].channels)
+        return RunPlan(tuple(samples), tuple(pieces), channels, substeps)
+
+    @staticmethod
+    def _assign(t: np.ndarray, ends) -> np.ndarray:
+        """Each sample's phase from the three phase ends; -1 past the farthest point."""
+        phase = np.searchsorted(np.asarray(ends, dtype=float), t, side="right")
+        phase[phase >= 3] = -1
+        return phase
+
+    # -- the solves ---------------------------------------------------------------------------
+    def run(self, runs: list[Run], records: list[LaunchRecord], noise: dict
+            ) -> CalibrationResult:
+        self.records = records
+        self.run_problems = [self._run_problem(run) for run in runs]
+        maps = [self._affine(p) for p in self.run_problems]
+        self.p0, self.jac = [m[0] for m in maps], [m[1] for m in maps]
+        fits = []
+        guesses = []
+        for r, record in enumerate(records):
+            trajectory, ends = self._simulate(r, self.theta0)
+            if trajectory.failure and len(ends) < 3:
+                raise ProblemError(self.problem.source, [
+                    f"calibrate: the launch of {record.name} at the first guess fails "
+                    f"({trajectory.failure}); start from other values"])
+            phase = self._assign(record.time, ends)
+            fits.append(RunFit(record, runs[r].values, phase, runs[r].data))
+            guesses.append((trajectory, ends))
+        for fit in fits:
+            for c in fit.record.channels:
+                fit.estimated[c] = c not in noise
+                fit.noise[c] = noise.get(c, START_NOISE[c])
+        self.fits = fits
+        theta, solution = self._solve_assigned(self.theta0, guesses)
+        for _ in range(self.settings.reweightings if any(
+                any(f.estimated.values()) for f in fits) else 0):
+            self._estimate_noise(solution)
+            theta, solution = self._solve_assigned(theta, solution["guesses"], solution)
+        return self._result(theta, solution)
+
+    def _solve_assigned(self, theta, guesses, previous=None):
+        """Solve; assign the samples anew from the fitted phase ends until they agree."""
+        for _ in range(self.settings.reassignments + 1):
+            plans = tuple(self._plan(r, f.phase, ends) for r, (f, (_, ends))
+                          in enumerate(zip(self.fits, guesses)))
+            structure = Structure(self.problem.fidelity, len(self.keys), plans,
+                                  self.settings)
+            fresh = structure not in self.calibrator._nlps
+            nlp = self.calibrator.nlp(structure)
+            if fresh:
+                self.build_time += nlp.build_time
+            # the last solution starts a solve of the same shape (new weights); else the
+            # simulation does
+            w0 = (previous["w"] if previous is not None and previous["nlp"] is nlp
+                  else self._guess(nlp, plans, theta, guesses))
+            solution = nlp.solve(w0, self._parameters(nlp, plans), self.lower, self.upper)
+            self.solves += 1
+            self.iterations += solution["iterations"]
+            self.solve_time += solution["time"]
+            theta = nlp.block(solution["w"], "u") * self.scale
+            solution.update(nlp=nlp, plans=plans)
+            moved = []
+            for r, fit in enumerate(self.fits):
+                fitted = list(nlp.block(solution["w"], f"tau.{r}"))
+                ends = fitted + list(guesses[r][1][len(fitted):])
+                phase = self._assign(fit.record.time, ends)
+                if not np.array_equal(phase, fit.phase):
+                    trajectory, simulated = self._simulate(r, theta)
+                    fit.phase = self._assign(fit.record.time,
+                                             fitted + simulated[len(fitted):])
+                    guesses[r] = (trajectory, fitted + simulated[len(fitted):])
+                    moved.append(r)
+            solution["guesses"] = guesses
+            if not moved:
+                break
+        return theta, solution
+
+    def _parameters(self, nlp: CalibrationNLP, plans):
+        values = {"scale": self.scale, "theta0": self.theta0}
+        for r, (fit, plan) in enumerate(zip(self.fits, plans)):
+            values[f"p0.{r}"] = self.p0[r]
+            values[f"J.{r}"] = self.jac[r].flatten(order="F")
+            values[f"weight.{r}"] = [1.0 / fit.noise[c] for c in plan.channels]
+            t = fit.record.time
+            for k in range(plan.phases):
+                values[f"t.{r}.{k}"] = t[fit.phase == k]
+            for c in plan.channels:
+                values[f"y.{r}.{c}"] = fit.record.channels[c][fit.used]
+        return nlp.pack(values)
+
+    def _guess(self, nlp: CalibrationNLP, plans, theta, guesses) -> np.ndarray:
+        w = np.zeros(nlp._size)
+        w[nlp._blocks["u"]] = theta / self.scale
+        for r, (fit, plan) in enumerate(zip(self.fits, plans)):
+            trajectory, ends = guesses[r]
+            ends = list(ends)[:plan.phases]
+            t = fit.record.time
+            w[nlp._blocks[f"tau.{r}"]] = ends
+            start = 0.0
+            for k in range(plan.phases):
+                points = np.concatenate([[start], t[fit.phase == k], [ends[k]]])
+                times = np.concatenate([a + (b - a) * np.arange(1, n + 1) / n for a, b, n
+                                        in zip(points[:-1], points[1:], plan.pieces[k])])
+                x, v = _trace(trajectory, LAUNCH_SEQUENCE[k].phase, times)
+                w[nlp._blocks[f"X.{r}.{k}"]] = np.column_stack([x, v]).ravel()
+                start = ends[k]
+        return w
+
+    def _estimate_noise(self, solution) -> None:
+        nlp = solution["nlp"]
+        n_total = len(solution["residuals"])
+        offset = 0
+        for r, c, count in nlp.residual_layout:
+            fit = self.fits[r]
+            e = solution["residuals"][offset:offset + count] * fit.noise[c]
+            offset += count
+            if fit.estimated[c] and count:
+                dof = count - len(self.keys) * count / n_total
+                rms = math.sqrt(float(np.sum(e**2)) / max(dof, 1.0))
+                scale = float(np.max(np.abs(fit.record.channels[c]))) or 1.0
+                fit.noise[c] = max(rms, 1e-9 * scale)
+
+    # -- statistics ------------------------------------------------------------------------
+    def _result(self, theta, solution) -> CalibrationResult:
+        nlp, plans = solution["nlp"], solution["plans"]
+        parameters = self._parameters(nlp, plans)
+        offset = 0
+        for r, c, count in nlp.residual_layout:
+            fit = self.fits[r]
+            weighted = solution["residuals"][offset:offset + count]
+            fit.residuals[c] = weighted * fit.noise[c]
+            fit.fitted[c] = solution["predicted"][offset:offset + count]
+            offset += count
+        for r, fit in enumerate(self.fits):
+            fit.phase_ends = tuple(nlp.block(solution["w"], f"tau.{r}"))
+        chi2 = float(np.sum(solution["residuals"] ** 2))
+        n = len(solution["residuals"])
+        u = theta / self.scale
+        span = self.upper - self.lower
+        free = (u - self.lower > 1e-7 * span) & (self.upper - u > 1e-7 * span)
+        dof = n - int(free.sum())
+        estimated = any(any(f.estimated.values()) for f in self.fits)
+        s2 = chi2 / dof if estimated and dof > 0 else 1.0
+        k = len(self.keys)
+        cov = np.full((k, k), np.nan)
+        warnings: list[str] = []
+        if free.any():
+            jr = nlp.reduced_jacobian(solution["w"], parameters, free)
+            info = jr.T @ jr
+            norm = np.sqrt(np.diag(info))
+            normed = info / np.outer(norm, norm)
+            eig, vec = np.linalg.eigh(normed)
+            if eig[0] < self.settings.singular * eig[-1]:
+                combo = vec[:, 0]
+                names = [f"{c:+.3f} {key}" for c, key in
+                         zip(combo, np.array(self.keys)[free]) if abs(c) > 0.05]
+                warnings.append("the records cannot tell apart a combination of the fitted "
+                                f"keys ({' '.join(names)}, in units of their standard "
+                                "deviations): fix all but one of them, or add a run that "
+                                "separates them")
+            inv = np.linalg.pinv(normed) / np.outer(norm, norm)
+            scale = self.scale[free]
+            cov[np.ix_(free, free)] = s2 * inv * np.outer(scale, scale)
+        se = np.sqrt(np.diag(cov))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            corr = cov / np.outer(se, se)
+        values = {key: float(v) for key, v in zip(self.keys, theta)}
+        q = self.settings.quantile
+        intervals = {key: (values[key] - q * se[i], values[key] + q * se[i])
+                     for i, key in enumerate(self.keys)}
+        for i, key in enumerate(self.keys):
+            if not free[i]:
+                warnings.append(f"{key} = {values[key]:.6g} is at its bound "
+                                f"{self.bounds[key]}: no interval; widen the bound if the "
+                                "value is plausible")
+        limit = self.settings.correlation_limit
+        for i in range(k):
+            for j in range(i + 1, k):
+                if abs(corr[i, j]) > limit:
+                    warnings.append(f"{self.keys[i]} and {self.keys[j]} can hardly be told "
+                                    f"apart by these records (correlation {corr[i, j]:+.3f}); "
+                                    "fix one, or add a run that separates them (another "
+                                    "mass, ...)")
+        if not solution["success"]:
+            warnings.append(f"IPOPT did not converge ({solution['status']}); the values are "
+                            "the last iterate")
+        if estimated and dof < 30:
+            warnings.append(f"only {dof} degrees of freedom: the normal intervals are "
+                            "optimistic")
+        self._resimulate(theta, warnings)
+        for fit in self.fits:
+            dropped = int((~fit.used).sum())
+            if dropped:
+                warnings.append(f"{fit.record.name}: {dropped} samples after the farthest "
+                                f"point (3) at t = {fit.phase_ends[-1]:.4f} s are not fitted")
+            if fit.record.before_start:
+                warnings.append(f"{fit.record.name}: {fit.record.before_start} samples before "
+                                "t = 0 are not fitted")
+        solver = {"solves": self.solves, "iterations": self.iterations,
+                  "time": self.solve_time, "build_time": self.build_time,
+                  "success": solution["success"], "status": solution["status"]}
+        return CalibrationResult(self.problem, self.keys, dict(zip(self.keys, self.theta0)),
+                                 values, dict(self.bounds), dict(zip(self.keys, se)),
+                                 intervals, corr, cov, self.fits, chi2, dof,
+                                 warnings, solver,
+                                 tuple(k for k, f in zip(self.keys, free) if not f))
+
+    def _resimulate(self, theta, warnings: list[str]) -> None:
+        """The event-driven simulation of every run at the fitted values, at its samples."""
+        for r, fit in enumerate(self.fits):
+            p = self.p_of(r, theta)
+            trajectory, _ = self._simulate(r, theta)
+            fit.trajectory = trajectory
+            if trajectory.failure:
+                warnings.append(f"{fit.record.name}: the simulation at the fitted values "
+                                f"fails: {trajectory.failure}")
+                continue
+            t = fit.record.time[fit.used]
+            phase = fit.phase[fit.used]
+            x, v, a = (np.empty(t.size) for _ in range(3))
+            dynamics = self.calibrator.simulator(self.run_problems[r]).dynamics
+            for k in np.unique(phase):
+                rows = phase == k
+                segment = LAUNCH_SEQUENCE[k]
+                x[rows], v[rows] = _trace(trajectory, segment.phase, t[rows])
+                a[rows] = dynamics.rhs_at(segment.mode, np.vstack([x[rows], v[rows]]), p)[1]
+            x0 = float(start_position(Params(p), self.problem.fidelity))
+            values = channel_values(x, v, a, x0)
+            fit.simulated = {c: values[c] for c in fit.residuals}
+            worst = max(fit.agreement(c) for c in fit.residuals)
+            if worst > 0.1:
+                warnings.append(f"{fit.record.name}: the fit's RK4 and the simulation differ "
+                                f"by up to {worst:.2g} sigma; lower calibrate.max_step")
+
+
+def _trace(trajectory: Trajectory, phase: str, times: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """x and v of one phase of a simulation at ``times``: cubic Hermite, x' = v, v' = a.
+
+    Outside the phase's samples the end cubic is continued (a sample a hair
+    past the phase's simulated end).
+    """
+    rows = [j for j, ph in enumerate(trajectory.phase) if ph == phase]
+    if len(rows) < 2:  # the simulation does not reach this phase: hold its last state
+        j = rows[-1] if rows else len(trajectory.t) - 1
+        return (np.full(len(times), trajectory.x[j]), np.full(len(times), trajectory.v[j]))
+    t, keep = np.unique(trajectory.t[rows], return_index=True)
+    rows = np.asarray(rows)[keep]
+    x, v, a = trajectory.x[rows], trajectory.v[rows], trajectory.a[rows]
+    i = np.clip(np.searchsorted(t, times) - 1, 0, len(t) - 2)
+    h = t[i + 1] - t[i]
+    s = (times - t[i]) / h
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    xs = h00 * x[i] + h10 * h * v[i] + h01 * x[i + 1] + h11 * h * v[i + 1]
+    vs = h00 * v[i] + h10 * h * a[i] + h01 * v[i + 1] + h11 * h * a[i + 1]
+    return xs, vs
