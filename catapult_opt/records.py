@@ -112,7 +112,7 @@ def _columns(header: list[str], errors: list[str]) -> dict:
                           f"{name}; expected {' or '.join(units)}")
             continue
         columns[name] = (i, units[unit], unit)
-    if header and "time" not in columns and not any("time" in e for e in errors):
+    if header and "time" not in columns:
         errors.append(f"header: no time column (got {','.join(c.strip() for c in header)}); "
                       "expected time_s first, then position, speed or acceleration")
     if header and not any(c in columns for c in CHANNELS) and not errors:

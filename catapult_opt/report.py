@@ -266,11 +266,13 @@ def problem_yaml(problem: Problem, header: str, directory=None) -> str:
     from .schema import walk
 
     defaults = {path: spec.default for path, spec in walk()}
-    curve = problem.document["cords"]["curve"]
+    document = problem.document
+    curve = document["cords"]["curve"]
     if directory is not None and isinstance(curve, str) and curve.lower().endswith(".csv"):
         here = Path(problem.source).parent / curve
         moved = os.path.relpath(here.resolve(), Path(directory).resolve())
-        problem = problem.with_values({"cords.curve": Path(moved).as_posix()})
+        document = {**document, "cords": {**document["cords"],
+                                          "curve": Path(moved).as_posix()}}
 
     def present(node, prefix=""):
         out = {}
@@ -287,4 +289,4 @@ def problem_yaml(problem: Problem, header: str, directory=None) -> str:
         return out
 
     comment = "".join(f"# {line}\n" for line in header.splitlines())
-    return comment + yaml.safe_dump(present(problem.document), sort_keys=False)
+    return comment + yaml.safe_dump(present(document), sort_keys=False)

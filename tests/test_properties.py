@@ -44,7 +44,7 @@ valid_problems = st.fixed_dictionaries({
           suppress_health_check=[HealthCheck.too_slow])
 @given(valid_problems)
 def test_random_valid_problems_balance_their_energy(doc):
-    problem = from_dict({"name": "random", **doc})
+    problem = from_dict({"name": "random", "fidelity": "paper", **doc})  # as SIMULATOR
     p = parameter_values(problem.launcher)
     trajectory = SIMULATOR.run(p)
     perf = evaluate(trajectory, problem, p)
