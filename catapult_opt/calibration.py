@@ -195,10 +195,12 @@ class Calibrator:
         self._nlps: dict = {}
         self._simulators: dict = {}
 
-    def nlp(self, structure: Structure) -> CalibrationNLP:
-        if structure not in self._nlps:
+    def nlp(self, structure: Structure) -> tuple[CalibrationNLP, bool]:
+        """The NLP of a structure, and whether it was built just now."""
+        fresh = structure not in self._nlps
+        if fresh:
             self._nlps[structure] = CalibrationNLP(structure)
-        return self._nlps[structure]
+        return self._nlps[structure], fresh
 
     def simulator(self, problem: Problem) -> Simulator:
         key = (problem.fidelity, problem.simulation)
@@ -286,8 +288,9 @@ class _Fit:
 
     # -- the model of each run ----------------------------------------------------------
     def _run_problem(self, run: Run) -> Problem:
+        """The problem of one run: its own values, no optimise or sweep section to check."""
         try:
-            return self.problem.with_values(run.values)
+            return self.problem.with_values({**run.values, "optimise": None, "sweep": None})
         except ProblemError as err:
             raise ProblemError(self.problem.source, [f"calibrate.runs.{run.data}: {e}"
                                                      for e in err.errors]) from None
@@ -412,8 +415,7 @@ class _Fit:
                           in enumerate(zip(self.fits, guesses)))
             structure = Structure(self.problem.fidelity, len(self.keys), plans,
                                   self.settings)
-            fresh = structure not in self.calibrator._nlps
-            nlp = self.calibrator.nlp(structure)
+            nlp, fresh = self.calibrator.nlp(structure)
             if fresh:
                 self.build_time += nlp.build_time
             # the last solution starts a solve of the same shape (new weights); else the
@@ -438,6 +440,7 @@ class _Fit:
                     guesses[r] = (trajectory, fitted + simulated[len(fitted):])
                     moved.append(r)
             solution["guesses"] = guesses
+            solution["settled"] = not moved
             if not moved:
                 break
         return theta, solution
@@ -456,20 +459,20 @@ class _Fit:
         return nlp.pack(values)
 
     def _guess(self, nlp: CalibrationNLP, plans, theta, guesses) -> np.ndarray:
-        w = np.zeros(nlp._size)
-        w[nlp._blocks["u"]] = theta / self.scale
+        w = np.zeros(nlp.size)
+        w[nlp.blocks["u"]] = theta / self.scale
         for r, (fit, plan) in enumerate(zip(self.fits, plans)):
             trajectory, ends = guesses[r]
             ends = list(ends)[:plan.phases]
             t = fit.record.time
-            w[nlp._blocks[f"tau.{r}"]] = ends
+            w[nlp.blocks[f"tau.{r}"]] = ends
             start = 0.0
             for k in range(plan.phases):
                 points = np.concatenate([[start], t[fit.phase == k], [ends[k]]])
                 times = np.concatenate([a + (b - a) * np.arange(1, n + 1) / n for a, b, n
                                         in zip(points[:-1], points[1:], plan.pieces[k])])
                 x, v = _trace(trajectory, LAUNCH_SEQUENCE[k].phase, times)
-                w[nlp._blocks[f"X.{r}.{k}"]] = np.column_stack([x, v]).ravel()
+                w[nlp.blocks[f"X.{r}.{k}"]] = np.column_stack([x, v]).ravel()
                 start = ends[k]
         return w
 
@@ -511,8 +514,14 @@ class _Fit:
         k = len(self.keys)
         cov = np.full((k, k), np.nan)
         warnings: list[str] = []
+        jr = None
         if free.any():
-            jr = nlp.reduced_jacobian(solution["w"], parameters, free)
+            try:
+                jr = nlp.reduced_jacobian(solution["w"], parameters, free)
+            except RuntimeError:  # a singular shooting Jacobian: no covariance to give
+                warnings.append("the covariance cannot be computed: the shooting "
+                                "constraints are singular at the fitted values")
+        if jr is not None:
             info = jr.T @ jr
             norm = np.sqrt(np.diag(info))
             normed = info / np.outer(norm, norm)
@@ -548,6 +557,10 @@ class _Fit:
                                     f"apart by these records (correlation {corr[i, j]:+.3f}); "
                                     "fix one, or add a run that separates them (another "
                                     "mass, ...)")
+        if not solution["settled"]:
+            warnings.append("the samples of some run still changed phase after the last "
+                            "fit: its phase ends lie between samples that moved; the values "
+                            "are from the last assignment")
         if not solution["success"]:
             warnings.append(f"IPOPT did not converge ({solution['status']}); the values are "
                             "the last iterate")

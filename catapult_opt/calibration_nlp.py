@@ -115,6 +115,16 @@ class CalibrationNLP:
         self._params.append(sym)
         return sym
 
+    @property
+    def size(self) -> int:
+        """Length of the decision vector."""
+        return self._size
+
+    @property
+    def blocks(self) -> dict:
+        """Name -> slice of the decision vector: ``u``, ``tau.<run>``, ``X.<run>.<phase>``."""
+        return dict(self._blocks)
+
     def block(self, w, name: str) -> np.ndarray:
         return np.asarray(w).ravel()[self._blocks[name]]
 

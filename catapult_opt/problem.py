@@ -126,7 +126,7 @@ class Problem:
     sweep: SweepSection | None
     document: dict
     source: str
-    calibration: object = None
+    calibration: calibration_section.CalibrationSection | None = None
     warnings: tuple = ()
 
     def with_values(self, changes: dict[str, object]) -> Problem:
