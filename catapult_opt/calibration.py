@@ -42,6 +42,9 @@ from .simulation import Simulator, Trajectory
 START_NOISE = {"position": 0.01, "speed": 0.1, "acceleration": 1.0}
 #: the events that end the launch phases, in the simulation's names
 PHASE_ENDS = ("position (1)", "release", "farthest")
+#: `RunFit.phase` of a sample after the farthest point (3), and of one left out of a
+#: solve because the phase it belongs to is in doubt
+PAST_FARTHEST, LEFT_OUT = -1, -2
 
 
 @dataclass
@@ -55,8 +58,9 @@ class RunFit:
     values : dict
         The run's own problem values (``calibrate.runs``).
     phase : numpy.ndarray
-        The phase (0, 1, 2) of each sample; -1 for samples after the farthest
-        point (3), which are not fitted.
+        The phase (0, 1, 2) of each sample; `PAST_FARTHEST` for samples after
+        the farthest point (3) and `LEFT_OUT` for samples whose phase did not
+        settle, which are not fitted.
     label : str
         The record's file as the problem (or ``--data``) names it.
     fitted : dict
@@ -372,10 +376,16 @@ class _Fit:
         return RunPlan(tuple(samples), tuple(pieces), channels, substeps)
 
     @staticmethod
-    def _assign(t: np.ndarray, ends) -> np.ndarray:
-        """Each sample's phase from the three phase ends; -1 past the farthest point."""
+    def _assign(t: np.ndarray, ends, bands=()) -> np.ndarray:
+        """Each sample's phase from the three phase ends.
+
+        `PAST_FARTHEST` past the farthest point (3); `LEFT_OUT` inside one of
+        the ``bands`` ``(start, end)`` (s), where the phase is in doubt.
+        """
         phase = np.searchsorted(np.asarray(ends, dtype=float), t, side="right")
-        phase[phase >= 3] = -1
+        phase[phase >= 3] = PAST_FARTHEST
+        for lo, hi in bands:
+            phase[(t > lo) & (t < hi) & (phase >= 0)] = LEFT_OUT
         return phase
 
     # -- the solves ---------------------------------------------------------------------------
@@ -401,16 +411,29 @@ class _Fit:
                 fit.estimated[c] = c not in noise
                 fit.noise[c] = noise.get(c, START_NOISE[c])
         self.fits = fits
-        theta, solution = self._solve_assigned(self.theta0, guesses)
+        theta, solution = self._solve_assigned(self.theta0, guesses,
+                                               guard=self.settings.guard)
         for _ in range(self.settings.reweightings if any(
                 any(f.estimated.values()) for f in fits) else 0):
             self._estimate_noise(solution)
             theta, solution = self._solve_assigned(theta, solution["guesses"], solution)
         return self._result(theta, solution)
 
-    def _solve_assigned(self, theta, guesses, previous=None):
-        """Solve; assign the samples anew from the fitted phase ends until they agree."""
+    def _solve_assigned(self, theta, guesses, previous=None, guard: float = 0.0):
+        """Solve; assign the samples anew from the fitted phase ends until they agree.
+
+        Where a phase end moves past samples, those samples are left out of the
+        next solve (their phase is in doubt), and a solve with every sample in
+        the phase of the ends fitted before it settles the assignment.  A sample
+        in the wrong phase near a jump of the acceleration (the release, the
+        branch switch at position (1)) would pull the fit far off; ``guard``
+        leaves out, in the first solve, the samples within that fraction of each
+        guessed end's time.
+        """
+        bands = [[(e * (1 - guard), e * (1 + guard)) for e in ends] for _, ends in guesses]
         for _ in range(self.settings.reassignments + 1):
+            for fit, (_, ends), band in zip(self.fits, guesses, bands):
+                fit.phase = self._assign(fit.record.time, ends, band)
             plans = tuple(self._plan(r, f.phase, ends) for r, (f, (_, ends))
                           in enumerate(zip(self.fits, guesses)))
             structure = Structure(self.problem.fidelity, len(self.keys), plans,
@@ -428,17 +451,22 @@ class _Fit:
             self.solve_time += solution["time"]
             theta = nlp.block(solution["w"], "u") * self.scale
             solution.update(nlp=nlp, plans=plans)
-            moved = []
+            moved, bands = False, []
             for r, fit in enumerate(self.fits):
                 fitted = list(nlp.block(solution["w"], f"tau.{r}"))
-                ends = fitted + list(guesses[r][1][len(fitted):])
-                phase = self._assign(fit.record.time, ends)
-                if not np.array_equal(phase, fit.phase):
+                old = list(guesses[r][1])
+                ends = fitted + old[len(fitted):]
+                t = fit.record.time
+                changed = bool(np.any(fit.phase == LEFT_OUT)) or not np.array_equal(
+                    self._assign(t, ends), fit.phase)
+                if changed:
                     trajectory, simulated = self._simulate(r, theta)
-                    fit.phase = self._assign(fit.record.time,
-                                             fitted + simulated[len(fitted):])
                     guesses[r] = (trajectory, fitted + simulated[len(fitted):])
-                    moved.append(r)
+                else:
+                    guesses[r] = (guesses[r][0], ends)
+                bands.append([(min(a, b), max(a, b)) for a, b in zip(old, ends)]
+                             if changed else [])
+                moved |= changed
             solution["guesses"] = guesses
             solution["settled"] = not moved
             if not moved:
@@ -569,7 +597,11 @@ class _Fit:
                             "optimistic")
         self._resimulate(theta, warnings)
         for fit in self.fits:
-            dropped = int((~fit.used).sum())
+            dropped = int((fit.phase == PAST_FARTHEST).sum())
+            if np.any(fit.phase == LEFT_OUT):
+                warnings.append(f"{fit.record.name}: {int((fit.phase == LEFT_OUT).sum())} "
+                                "samples near a phase end whose phase did not settle are not "
+                                "fitted")
             if dropped:
                 warnings.append(f"{fit.record.name}: {dropped} samples after the farthest "
                                 f"point (3) at t = {fit.phase_ends[-1]:.4f} s are not fitted")

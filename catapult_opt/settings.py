@@ -164,6 +164,9 @@ class FitSettings:
     reassignments : int
         Times the samples may be assigned anew to the phases when the fitted
         phase ends move past a sample.
+    guard : float
+        In the first solve, the samples within this fraction of each guessed
+        phase end's time are left out: their phase is in doubt.
     reweightings : int
         Times the noise of each run's channels is estimated anew from its
         residuals (when the problem gives none).
@@ -183,7 +186,8 @@ class FitSettings:
     max_step: float = 2e-3
     gap_nodes: int = 8
     correlation_limit: float = 0.99
-    reassignments: int = 4
+    reassignments: int = 6
+    guard: float = 0.03
     reweightings: int = 1
     confidence: float = 0.95
     quantile: float = 1.959963984540054

@@ -200,3 +200,17 @@ def test_samples_past_the_farthest_point_are_not_fitted(calibrator, shipped):
     for key in TRUE:
         assert result.values[key] == pytest.approx(shipped.values[key],
                                                    abs=1e-3 * shipped.standard_errors[key])
+
+
+def test_records_of_the_acceleration_alone_settle_their_phases(calibrator):
+    """The release's jump of the acceleration (the UAV leaves) must not flip the phases."""
+    problem = catapult_opt.load_problem("paper_calibration").with_values({"calibrate.runs": {
+        "a175.csv": {"uav.mass": 175.0}, "a120.csv": {"uav.mass": 120.0}}})
+    records = [synthetic_record(problem.with_values({**TRUE, "uav.mass": m}), 500.0,
+                                {"acceleration": 0.3}, seed, source=f"a{m:g}.csv")
+               for m, seed in ((175.0, 1), (120.0, 2))]
+    result = calibrator.calibrate(problem, records=records)
+    assert result.ok and not any("did not settle" in w for w in result.warnings)
+    assert all(run.used.all() for run in result.runs)
+    for key, truth in TRUE.items():  # one noise draw: within 4 standard errors
+        assert abs(result.values[key] - truth) < 4 * result.standard_errors[key], key
