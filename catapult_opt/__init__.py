@@ -9,7 +9,8 @@ The public API::
     fit = calibrate("paper_calibration")          # fit to launch records
 """
 
-from .calibration import CalibrationResult, calibrate
+from .calibration import calibrate
+from .calibration_result import CalibrationResult
 from .errors import DataError, ProblemError
 from .optimiser import OptimisationResult, Optimiser, optimise
 from .performance import Performance, simulate

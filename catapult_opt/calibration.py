@@ -23,175 +23,25 @@ least-squares NLP of `calibration_nlp`.  Then:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .calibration_nlp import CalibrationNLP, RunPlan, Structure, channel_values
+from .calibration_result import LEFT_OUT, PAST_FARTHEST, PHASE_ENDS, CalibrationResult, RunFit
 from .calibration_section import Run
+from .calibration_statistics import statistics
 from .dynamics import PARAMETERS, Params, parameter_values, start_position
 from .errors import DataError, ProblemError
 from .phases import LAUNCH_SEQUENCE
 from .problem import Problem, load_problem
 from .records import CHANNELS, LaunchRecord, read_record
+from .sampling import trace
 from .settings import FitSettings
 from .simulation import Simulator, Trajectory
 
 #: first weights of channels whose noise is to be estimated: sigma in SI units
 START_NOISE = {"position": 0.01, "speed": 0.1, "acceleration": 1.0}
-#: the events that end the launch phases, in the simulation's names
-PHASE_ENDS = ("position (1)", "release", "farthest")
-#: `RunFit.phase` of a sample after the farthest point (3), and of one left out of a
-#: solve because the phase it belongs to is in doubt
-PAST_FARTHEST, LEFT_OUT = -1, -2
-
-
-@dataclass
-class RunFit:
-    """One run's record and fit.
-
-    Attributes
-    ----------
-    record : LaunchRecord
-        The measurements.
-    values : dict
-        The run's own problem values (``calibrate.runs``).
-    phase : numpy.ndarray
-        The phase (0, 1, 2) of each sample; `PAST_FARTHEST` for samples after
-        the farthest point (3) and `LEFT_OUT` for samples whose phase did not
-        settle, which are not fitted.
-    label : str
-        The record's file as the problem (or ``--data``) names it.
-    fitted : dict
-        Channel -> the fit's value at each fitted sample.
-    residuals : dict
-        Channel -> fitted minus measured at each fitted sample, SI units.
-    noise : dict
-        Channel -> sigma used as its weight (given or estimated), SI units.
-    estimated : dict
-        Channel -> whether its sigma was estimated from the residuals.
-    phase_ends : tuple of float
-        s: the fitted times of position (1), release, the farthest point
-        (as far as the record reaches).
-    trajectory : Trajectory or None
-        The event-driven simulation at the fitted values.
-    simulated : dict
-        Channel -> the simulation's value at each fitted sample.
-    """
-
-    record: LaunchRecord
-    values: dict
-    phase: np.ndarray
-    label: str = ""
-    fitted: dict = field(default_factory=dict)
-    residuals: dict = field(default_factory=dict)
-    noise: dict = field(default_factory=dict)
-    estimated: dict = field(default_factory=dict)
-    phase_ends: tuple = ()
-    trajectory: Trajectory | None = None
-    simulated: dict = field(default_factory=dict)
-
-    @property
-    def used(self) -> np.ndarray:
-        """Which samples are fitted."""
-        return self.phase >= 0
-
-    def rms(self, channel: str) -> float:
-        """Residual RMS of a channel, SI units."""
-        return float(np.sqrt(np.mean(self.residuals[channel] ** 2)))
-
-    def agreement(self, channel: str) -> float:
-        """Largest |NLP - simulation| of a channel, in its sigma."""
-        if channel not in self.simulated:
-            return float("nan")
-        return float(np.max(np.abs(self.fitted[channel] - self.simulated[channel]))
-                     / self.noise[channel])
-
-
-@dataclass
-class CalibrationResult:
-    """The fit: values, intervals, correlations, residuals, warnings.
-
-    Attributes
-    ----------
-    problem : Problem
-        The problem calibrated (its values are the fit's first guess).
-    keys : tuple of str
-        The fitted keys, in the order of the section.
-    start, values : dict
-        Key -> first guess / fitted value, in the key's unit.
-    bounds : dict
-        Key -> ``(min, max)``.
-    standard_errors : dict
-        Key -> standard error (NaN when it cannot be told, or at a bound).
-    intervals : dict
-        Key -> ``(low, high)``, the 95 % confidence interval.
-    correlation : numpy.ndarray
-        Correlation matrix of the fitted keys (NaN rows for keys at a bound).
-    covariance : numpy.ndarray
-        In the keys' units.
-    runs : list of RunFit
-    chi2 : float
-        Sum of the squared weighted residuals.
-    dof : int
-        Measurements less fitted keys.
-    warnings : list of str
-    solver : dict
-        ``solves``, ``iterations``, ``time`` (s), ``build_time`` (s), ``success``,
-        ``status``.
-    at_bound : tuple of str
-        The keys the fit left at a bound (no interval).
-    """
-
-    problem: Problem
-    keys: tuple
-    start: dict
-    values: dict
-    bounds: dict
-    standard_errors: dict
-    intervals: dict
-    correlation: np.ndarray
-    covariance: np.ndarray
-    runs: list
-    chi2: float
-    dof: int
-    warnings: list
-    solver: dict
-    at_bound: tuple = ()
-
-    @property
-    def ok(self) -> bool:
-        """IPOPT converged and the re-simulation agrees with the fit."""
-        return self.solver["success"] and all(
-            not run.agreement(c) > 0.1 for run in self.runs for c in run.residuals)
-
-    def calibrated_problem(self) -> Problem:
-        """The problem with the fitted values put in and no ``calibrate`` section."""
-        return self.problem.with_values({**self.values, "calibrate": None})
-
-    def to_dict(self) -> dict:
-        """Plain data for JSON (SI units, keys in their own units)."""
-        return {
-            "problem": self.problem.name, "fidelity": self.problem.fidelity,
-            "parameters": {k: {"start": self.start[k], "value": self.values[k],
-                               "standard_error": self.standard_errors[k],
-                               "interval_95": list(self.intervals[k]),
-                               "bounds": list(self.bounds[k]),
-                               "at_bound": k in self.at_bound} for k in self.keys},
-            "correlation": self.correlation.tolist(),
-            "runs": [{"data": r.label, "values": r.values,
-                      "samples": len(r.record), "fitted_samples": int(r.used.sum()),
-                      "phase_ends": list(r.phase_ends),
-                      "rms": {c: r.rms(c) for c in r.residuals},
-                      "noise": dict(r.noise), "noise_estimated": dict(r.estimated),
-                      "simulation_agreement_sigma": {c: r.agreement(c) for c in r.residuals}}
-                     for r in self.runs],
-            "chi2": self.chi2, "dof": self.dof, "warnings": self.warnings,
-            "solver": self.solver, "ok": self.ok,
-        }
-
-
 class Calibrator:
     """Fits; keeps the NLPs (one per `Structure`) and simulators it builds."""
 
@@ -499,7 +349,7 @@ class _Fit:
                 points = np.concatenate([[start], t[fit.phase == k], [ends[k]]])
                 times = np.concatenate([a + (b - a) * np.arange(1, n + 1) / n for a, b, n
                                         in zip(points[:-1], points[1:], plan.pieces[k])])
-                x, v = _trace(trajectory, LAUNCH_SEQUENCE[k].phase, times)
+                x, v = trace(trajectory, LAUNCH_SEQUENCE[k].phase, times)
                 w[nlp.blocks[f"X.{r}.{k}"]] = np.column_stack([x, v]).ravel()
                 start = ends[k]
         return w
@@ -539,52 +389,18 @@ class _Fit:
         dof = n - int(free.sum())
         estimated = any(any(f.estimated.values()) for f in self.fits)
         s2 = chi2 / dof if estimated and dof > 0 else 1.0
-        k = len(self.keys)
-        cov = np.full((k, k), np.nan)
         warnings: list[str] = []
-        jr = None
+        jacobian = None
         if free.any():
             try:
-                jr = nlp.reduced_jacobian(solution["w"], parameters, free)
+                jacobian = nlp.reduced_jacobian(solution["w"], parameters, free)
             except RuntimeError:  # a singular shooting Jacobian: no covariance to give
                 warnings.append("the covariance cannot be computed: the shooting "
                                 "constraints are singular at the fitted values")
-        if jr is not None:
-            info = jr.T @ jr
-            norm = np.sqrt(np.diag(info))
-            normed = info / np.outer(norm, norm)
-            eig, vec = np.linalg.eigh(normed)
-            if eig[0] < self.settings.singular * eig[-1]:
-                combo = vec[:, 0]
-                names = [f"{c:+.3f} {key}" for c, key in
-                         zip(combo, np.array(self.keys)[free]) if abs(c) > 0.05]
-                warnings.append("the records cannot tell apart a combination of the fitted "
-                                f"keys ({' '.join(names)}, in units of their standard "
-                                "deviations): fix all but one of them, or add a run that "
-                                "separates them")
-            inv = np.linalg.pinv(normed) / np.outer(norm, norm)
-            scale = self.scale[free]
-            cov[np.ix_(free, free)] = s2 * inv * np.outer(scale, scale)
-        se = np.sqrt(np.diag(cov))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            corr = cov / np.outer(se, se)
         values = {key: float(v) for key, v in zip(self.keys, theta)}
-        q = self.settings.quantile
-        intervals = {key: (values[key] - q * se[i], values[key] + q * se[i])
-                     for i, key in enumerate(self.keys)}
-        for i, key in enumerate(self.keys):
-            if not free[i]:
-                warnings.append(f"{key} = {values[key]:.6g} is at its bound "
-                                f"{self.bounds[key]}: no interval; widen the bound if the "
-                                "value is plausible")
-        limit = self.settings.correlation_limit
-        for i in range(k):
-            for j in range(i + 1, k):
-                if abs(corr[i, j]) > limit:
-                    warnings.append(f"{self.keys[i]} and {self.keys[j]} can hardly be told "
-                                    f"apart by these records (correlation {corr[i, j]:+.3f}); "
-                                    "fix one, or add a run that separates them (another "
-                                    "mass, ...)")
+        stats = statistics(self.keys, values, jacobian, s2, free, self.scale, self.bounds,
+                           self.settings)
+        warnings += stats.warnings
         if not solution["settled"]:
             warnings.append("the samples of some run still changed phase after the last "
                             "fit: its phase ends lie between samples that moved; the values "
@@ -612,8 +428,9 @@ class _Fit:
                   "time": self.solve_time, "build_time": self.build_time,
                   "success": solution["success"], "status": solution["status"]}
         return CalibrationResult(self.problem, self.keys, dict(zip(self.keys, self.theta0)),
-                                 values, dict(self.bounds), dict(zip(self.keys, se)),
-                                 intervals, corr, cov, self.fits, chi2, dof,
+                                 values, dict(self.bounds),
+                                 dict(zip(self.keys, stats.standard_errors)), stats.intervals,
+                                 stats.correlation, stats.covariance, self.fits, chi2, dof,
                                  warnings, solver,
                                  tuple(k for k, f in zip(self.keys, free) if not f))
 
@@ -634,7 +451,7 @@ class _Fit:
             for k in np.unique(phase):
                 rows = phase == k
                 segment = LAUNCH_SEQUENCE[k]
-                x[rows], v[rows] = _trace(trajectory, segment.phase, t[rows])
+                x[rows], v[rows] = trace(trajectory, segment.phase, t[rows])
                 a[rows] = dynamics.rhs_at(segment.mode, np.vstack([x[rows], v[rows]]), p)[1]
             x0 = float(start_position(Params(p), self.problem.fidelity))
             values = channel_values(x, v, a, x0)
@@ -643,27 +460,3 @@ class _Fit:
             if worst > 0.1:
                 warnings.append(f"{fit.record.name}: the fit's RK4 and the simulation differ "
                                 f"by up to {worst:.2g} sigma; lower calibrate.max_step")
-
-
-def _trace(trajectory: Trajectory, phase: str, times: np.ndarray
-           ) -> tuple[np.ndarray, np.ndarray]:
-    """x and v of one phase of a simulation at ``times``: cubic Hermite, x' = v, v' = a.
-
-    Outside the phase's samples the end cubic is continued (a sample a hair
-    past the phase's simulated end).
-    """
-    rows = [j for j, ph in enumerate(trajectory.phase) if ph == phase]
-    if len(rows) < 2:  # the simulation does not reach this phase: hold its last state
-        j = rows[-1] if rows else len(trajectory.t) - 1
-        return (np.full(len(times), trajectory.x[j]), np.full(len(times), trajectory.v[j]))
-    t, keep = np.unique(trajectory.t[rows], return_index=True)
-    rows = np.asarray(rows)[keep]
-    x, v, a = trajectory.x[rows], trajectory.v[rows], trajectory.a[rows]
-    i = np.clip(np.searchsorted(t, times) - 1, 0, len(t) - 2)
-    h = t[i + 1] - t[i]
-    s = (times - t[i]) / h
-    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-    xs = h00 * x[i] + h10 * h * v[i] + h01 * x[i + 1] + h11 * h * v[i + 1]
-    vs = h00 * v[i] + h10 * h * a[i] + h01 * v[i + 1] + h11 * h * a[i + 1]
-    return xs, vs

@@ -10,8 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .calibration import PHASE_ENDS, CalibrationResult, RunFit  # noqa: E402
 from .calibration_report import CHANNEL_UNITS  # noqa: E402
+from .calibration_result import PHASE_ENDS, CalibrationResult, RunFit  # noqa: E402
 from .plots import _save  # noqa: E402
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import textwrap
 
-from .calibration import PHASE_ENDS, CalibrationResult
+from .calibration_result import PHASE_ENDS, CalibrationResult
 from .schema import leaf_spec
 
 CHANNEL_UNITS = {"position": "m", "speed": "m/s", "acceleration": "m/s^2"}

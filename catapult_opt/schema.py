@@ -182,9 +182,10 @@ SCHEMA = Section("A problem file.", {
         "thrust_decay": Flag("T = T0 (1 - |v|/v_S), eq. (20), when uav.thrust_zero_speed "
                              "is given."),
         "effective_mass": Flag("Kinetic energy of slider, pulleys, rope and cords "
-                               "(the catapult.* and cords.mass inputs)."),
+                               "(the catapult.* and cords.mass or cords.mass_per_cord "
+                               "inputs)."),
         "atmosphere": Flag("Air density from the ISA troposphere when environment.altitude "
-                           "is given."),
+                           "or temperature_offset is given (off: they are left out)."),
     }, required=False),
     "uav": Section("The aircraft.", {
         "mass": Number("kg", "Launch mass m_UAV.", **POSITIVE),

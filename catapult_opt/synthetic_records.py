@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .calibration import PHASE_ENDS, _trace
 from .calibration_nlp import channel_values
+from .calibration_result import PHASE_ENDS
 from .dynamics import Params, parameter_values, start_position
 from .files import write_atomic
 from .phases import LAUNCH_SEQUENCE
 from .problem import Problem
 from .records import CHANNELS, UNITS, LaunchRecord
+from .sampling import trace
 from .simulation import Simulator
 
 
@@ -57,7 +58,7 @@ def synthetic_record(problem: Problem, rate: float, noise: dict, seed: int,
     for k, segment in enumerate(LAUNCH_SEQUENCE):
         rows = phase == k
         if rows.any():
-            x[rows], v[rows] = _trace(trajectory, segment.phase, t[rows])
+            x[rows], v[rows] = trace(trajectory, segment.phase, t[rows])
             a[rows] = simulator.dynamics.rhs_at(segment.mode, np.vstack([x[rows], v[rows]]),
                                                 p)[1]
     x0 = float(start_position(Params(p), problem.fidelity))
