@@ -9,9 +9,12 @@ The public API::
     history = time_history(result)                # t, x, v, a, phase, forces, to rest
     write_report(result, "review.html")           # one self-contained HTML page
     check = reliability("paper_reliability", samples=1000, seed=0)  # Monte Carlo
+    fit = calibrate("paper_calibration")          # fit to launch records
 """
 
-from .errors import ProblemError
+from .calibration import calibrate
+from .calibration_result import CalibrationResult
+from .errors import DataError, ProblemError
 from .optimiser import OptimisationResult, Optimiser, optimise
 from .performance import Performance, simulate
 from .problem import Problem, load_problem
@@ -20,9 +23,10 @@ from .sweep_table import SweepResult
 from .sweeps import sweep
 from .time_history import TimeHistory, time_history
 
-__all__ = ["OptimisationResult", "Optimiser", "Performance", "Problem", "ProblemError",
-           "ReliabilityResult", "SweepResult", "TimeHistory", "load_problem", "optimise",
-           "reliability", "simulate", "sweep", "time_history", "write_report"]
+__all__ = ["CalibrationResult", "DataError", "OptimisationResult", "Optimiser", "Performance",
+           "Problem", "ProblemError", "ReliabilityResult", "SweepResult", "TimeHistory",
+           "calibrate", "load_problem", "optimise", "reliability", "simulate", "sweep",
+           "time_history", "write_report"]
 
 
 def write_report(result, path, **context):

@@ -13,7 +13,7 @@ import pytest
 import catapult_opt.batch as batch
 from catapult_opt import batch_functions, cache
 from catapult_opt.batch import START_FAILURE, BatchSimulator
-from catapult_opt.dynamics import INDEX, parameter_values
+from catapult_opt.dynamics import INDEX, PARAMETERS, parameter_values
 from catapult_opt.performance import evaluate
 from catapult_opt.problem import load_problem
 from catapult_opt.settings import MONTE_CARLO, VERIFICATION, BatchSettings
@@ -184,7 +184,7 @@ def test_compiled_code_is_cached_by_its_hash_and_a_broken_compiler_falls_back(
 
 
 def test_bad_parameter_matrix_is_refused():
-    with pytest.raises(ValueError, match="expected 29 rows"):
+    with pytest.raises(ValueError, match=f"expected {len(PARAMETERS)} rows"):
         BatchSimulator("paper").run(np.zeros((5, 3)))
 
 
