@@ -41,3 +41,6 @@ scenarios:                 # each overrides the problem above; that is the 'nomi
   cold: {cords.force_scale: 1.05}       # rubber is stiffer in the cold
   aged: {cords.force_scale: 0.95}       # aged or hot cords are softer
   tailwind: {environment.headwind: -1.0}  # m/s: 1 m/s of wind from behind
+uncertainty:               # how the inputs scatter in service (catapult-opt reliability)
+  cords.force_scale: {uniform: [0.95, 1.05]}     # cold to aged, and batch to batch
+  environment.headwind: {normal: [0.0, 0.5]}     # m/s: the wind along the rail on launch days
