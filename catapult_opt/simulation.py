@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from . import interrupts
 from .dynamics import FORCES, PARAMETERS, Dynamics, Params, start_position
 from .phases import (
     BRAKING,
@@ -228,6 +229,7 @@ class Simulator:
             segment = None
             failure = "the cords cannot overcome friction and gravity at the start"
         while segment is not None:
+            interrupts.check()  # between segments, whatever CVODES made of a signal
             samples.add(t, y, w, segment)
             ev = segment.events(release_position)
             grid_y, grid_w = self._scan(segment, y, w, args)
@@ -269,6 +271,7 @@ class Simulator:
                 break
         trajectory, runs = samples.trajectory(self.dynamics, args, events, failure, x0)
         trajectory.peak_aboard = self._peak_aboard(trajectory, runs, samples.run_segments, args)
+        interrupts.check()
         return trajectory
 
     def _peak_aboard(self, tr: Trajectory, runs: np.ndarray, segments: list[Segment],

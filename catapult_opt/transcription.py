@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from . import interrupts
 from .atmosphere import stall_speed
 from .dynamics import FORCES, PARAMETERS, Dynamics, Params, moving_mass, start_position
 from .energy import efficiency_of, supplied_by
@@ -357,6 +358,7 @@ class LaunchNLP:
         t0 = time.perf_counter()
         out = solver(**args)
         elapsed = time.perf_counter() - t0
+        interrupts.check()  # a signal during the solve: whatever IPOPT made of it
         stats = solver.stats()
         w = np.clip(np.asarray(out["x"]).ravel(), bounds.lower, bounds.upper)
         return Solution(w, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(),

@@ -1,0 +1,96 @@
+"""Interrupts (SIGINT, SIGTERM): recorded when they arrive, acted on between solves.
+
+CasADi checks for Ctrl-C inside its own calls and turns the KeyboardInterrupt
+that Python's default handler raises into a warning, a RuntimeError or a
+solver status, which a retry can then swallow.  So while a long run is
+going (a sweep), `deferred` replaces the handlers of SIGINT and SIGTERM by
+one that only records the signal, and `check` raises `Interrupted` from it.
+`check` is called after every NLP solve and every simulated segment, and
+between sweep points: whatever CasADi did with the signal, the run stops at
+the next of those (milliseconds), in a state where every finished point can
+be kept.  Outside `deferred`, `check` costs a list look-up and does nothing.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+#: the signals a run stops on
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+_received: list[int] = []  # signals recorded and not yet acted on, oldest first
+_depth = 0                 # nesting of `deferred`
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by a signal.
+
+    A KeyboardInterrupt, so that code which stops on Ctrl-C stops on it too.
+
+    Attributes
+    ----------
+    signum : int
+        The signal (``signal.SIGINT`` or ``signal.SIGTERM``).
+    """
+
+    def __init__(self, signum: int = signal.SIGINT, message: str | None = None):
+        self.signum = int(signum)
+        super().__init__(message or f"stopped by {signal.Signals(self.signum).name}")
+
+    @property
+    def exit_code(self) -> int:
+        """The shell's code for a process ended by the signal: 130 (SIGINT), 143 (SIGTERM)."""
+        return 128 + self.signum
+
+
+def check() -> None:
+    """Raise `Interrupted` if a signal was recorded by `deferred`'s handler.
+
+    The signal is then acted on: the exception carries it, and the next
+    check raises again only for a signal that comes after it.
+    """
+    if _received:
+        signum = _received[0]
+        _received.clear()
+        raise Interrupted(signum)
+
+
+def _record(signum: int, frame) -> None:
+    _received.append(signum)
+
+
+@contextmanager
+def deferred() -> Iterator[None]:
+    """Record SIGINT and SIGTERM instead of acting on them, for the ``with`` block.
+
+    The previous handlers come back at the end.  A signal recorded but not
+    yet acted on when the outermost block ends without an error raises
+    `Interrupted` there.  Outside the main thread (where Python cannot set
+    handlers) the block runs with the handlers as they are.
+    """
+    global _depth
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    outermost = _depth == 0
+    previous = {s: signal.getsignal(s) for s in SIGNALS} if outermost else {}
+    for s in previous:
+        signal.signal(s, _record)
+    _depth += 1
+    try:
+        yield
+    except BaseException:
+        if outermost:  # the error in flight is the answer to any signal recorded
+            _received.clear()
+        raise
+    finally:
+        _depth -= 1
+        for s, handler in previous.items():
+            signal.signal(s, handler if handler is not None else signal.SIG_DFL)
+    if outermost and _received:
+        signum = _received[0]
+        _received.clear()
+        raise Interrupted(signum)
