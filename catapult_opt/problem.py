@@ -8,6 +8,8 @@ what is expected.
 from __future__ import annotations
 
 import copy
+import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -74,6 +76,8 @@ class SweepSection:
         ``optimise`` section.
     workers : int
         Processes solving points in parallel.
+    scheduler : str or None
+        Address of a Dask scheduler to run on instead (``tcp://host:8786``).
     plot : dict
         ``x``, ``y``, ``series`` of the study's figure (None: the default).
     """
@@ -82,6 +86,7 @@ class SweepSection:
     task: str | None = None
     workers: int = 1
     plot: dict = field(default_factory=dict)
+    scheduler: str | None = None
 
 
 @dataclass(frozen=True)
@@ -121,15 +126,31 @@ class Problem:
     document: dict
     source: str
 
-    def with_values(self, changes: dict[str, object]) -> Problem:
-        """A new problem with dotted-path keys changed, e.g. ``{"uav.mass": 160.0}``."""
+    def with_values(self, changes: Mapping[str, object]) -> Problem:
+        """A new problem with dotted-path keys changed, e.g. ``{"uav.mass": 160.0}``.
+
+        Values may be numpy scalars or arrays (0-d too), ranges or pandas
+        Series (`arguments.plain`); each is validated as in a problem file.
+        """
+        from .arguments import describe, plain
+
+        if not isinstance(changes, Mapping):
+            raise TypeError("changes: expected a mapping of dotted problem-file paths to "
+                            f"values, such as {{'uav.mass': 160.0}}, got {describe(changes)}")
         doc = copy.deepcopy(self.document)
         for path, value in changes.items():
+            if not isinstance(path, str) or not path.strip():
+                raise TypeError(f"changes: the key {path!r} is not a dotted problem-file path "
+                                "(text, such as 'uav.mass')")
             *parents, leaf = path.split(".")
             node = doc
-            for key in parents:
+            for depth, key in enumerate(parents):
                 node = node.setdefault(key, {})
-            node[leaf] = value
+                if not isinstance(node, dict):
+                    above = ".".join(parents[:depth + 1])
+                    raise ProblemError(self.source, [f"{path}: {above} is a value, not a "
+                                                     "section of keys"])
+            node[leaf] = plain(value)
         return from_dict(doc, self.source)
 
 
@@ -156,6 +177,12 @@ def resolve(name_or_path: str | Path) -> Path:
 
 def load_problem(name_or_path: str | Path) -> Problem:
     """Read and validate a problem file (a path, or the name of a shipped problem)."""
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        from .arguments import describe
+
+        raise TypeError("name_or_path: expected a path to a problem file or the name of a "
+                        f"shipped problem (str or os.PathLike), got {describe(name_or_path)}; "
+                        "a mapping is validated by catapult_opt.problem.from_dict")
     path = resolve(name_or_path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -396,7 +423,8 @@ def _sweep(section: dict, errors: list[str]) -> SweepSection | None:
         except GridError as err:
             errors.append(f"sweep.vary.{err}")
     plot = {k: v for k, v in (section["plot"] or {}).items() if v is not None}
-    return SweepSection(tuple(axes), section["task"], int(section["workers"]), plot)
+    return SweepSection(tuple(axes), section["task"], int(section["workers"]), plot,
+                        section["scheduler"] or None)
 
 
 def _intervals(spec, errors: list[str]) -> tuple[int, int, int] | None:

@@ -18,6 +18,9 @@ from .errors import GridError
 from .schema import SCHEMA, Number, Section, _did_you_mean, walk
 
 RANGE_FORM = "PATH=START:STOP:COUNT (COUNT values from START to STOP) or PATH=V1,V2,..."
+#: the forms of an axis's values, in Python and in a problem file
+VALUES_FORM = ("'START:STOP:COUNT' (COUNT values from START to STOP), 'V1,V2,...', or "
+               "numbers (a list, a numpy array, a range, a pandas Series)")
 
 
 @dataclass(frozen=True)
@@ -68,19 +71,27 @@ def _number(text: str, path: str) -> float:
         value = float(text)
     except ValueError:
         raise GridError(f"{path}: {text.strip()!r} is not a number; expected "
-                        f"{RANGE_FORM}") from None
+                        f"{VALUES_FORM}") from None
     if not math.isfinite(value):
         raise GridError(f"{path}: {text.strip()!r} is not a finite number")
     return value
 
 
 def axis(path: str, spec) -> Axis:
-    """An axis from ``"START:STOP:COUNT"``, ``"V1,V2,..."``, a number or a list of numbers.
+    """An axis from ``"START:STOP:COUNT"``, ``"V1,V2,..."``, a number or numbers.
 
-    Every value is checked against the key's range in the schema.
+    Numbers may come as a list or tuple, a numpy array (0-d too), a range or
+    a pandas Series (`arguments.plain`).  Every value is checked against the
+    key's range in the schema.
     """
+    from .arguments import describe, plain
+
+    if not isinstance(path, str):
+        raise GridError(f"vary: the key {describe(path)} is not a dotted problem-file path "
+                        "(text, such as 'uav.mass')")
     path = path.strip()
     entry = leaf(path)
+    spec = plain(spec)
     if isinstance(spec, str) and ":" in spec:
         parts = spec.split(":")
         if len(parts) != 3:
@@ -99,14 +110,14 @@ def axis(path: str, spec) -> Axis:
         values = []
         for v in spec:
             if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise GridError(f"{path}: {v!r} is not a number")
+                raise GridError(f"{path}: {v!r} is not a number; expected {VALUES_FORM}")
             values.append(_number(str(v), path))
     elif isinstance(spec, (int, float)) and not isinstance(spec, bool):
         values = [_number(str(spec), path)]
     else:
-        raise GridError(f"{path} = {spec!r}: expected {RANGE_FORM}, or a list of numbers")
+        raise GridError(f"{path} = {describe(spec)}: expected {VALUES_FORM}")
     if not values:
-        raise GridError(f"{path}: no values given; expected {RANGE_FORM}")
+        raise GridError(f"{path}: no values given; expected {VALUES_FORM}")
     if entry.integer:
         bad = [v for v in values if v != round(v)]
         if bad:
