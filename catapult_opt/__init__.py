@@ -8,7 +8,14 @@ The public API::
     table = sweep(problem, vary={"uav.mass": "120:190:8"})  # a warm-started grid
 """
 
-from .errors import ProblemError
+from importlib.metadata import PackageNotFoundError, version
+
+try:
+    __version__ = version("catapult-opt")
+except PackageNotFoundError:  # run from a source tree that was not installed
+    __version__ = "0+unknown"
+
+from .errors import ProblemError  # noqa: E402
 from .optimiser import OptimisationResult, Optimiser, optimise
 from .performance import Performance, simulate
 from .problem import Problem, load_problem

@@ -7,11 +7,16 @@ fails, solver failure), 2 bad input.  No traceback unless ``--debug``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
+import shlex
+import signal
 import sys
 from pathlib import Path
 
+from . import __version__
 from .errors import ProblemError, UsageError
+from .interrupts import Interrupted
 from .problem import load_problem, resolve
 
 
@@ -126,35 +131,45 @@ def cmd_compare(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .errors import GridError, SweepError
-    from .report import sweep_report
-    from .sweep_grid import parse_vary
-    from .sweep_plots import sweep_figures
-    from .sweeps import sweep
+    from . import interrupts
 
-    if args.resume and not args.csv:
-        raise UsageError("--resume needs --csv OUT, the CSV of the sweep to continue")
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers {args.workers}: expected an integer >= 1")
-    try:
-        axes = [parse_vary(text) for text in args.vary] if args.vary else None
-    except GridError as err:
-        raise UsageError(f"--vary {err}") from None
-    if axes and len({a.path for a in axes}) < len(axes):
-        raise UsageError("--vary: the same key is given twice")
-    _, problem = _problem(args, args.csv, args.json)
-    finished = []
-    try:
-        result = sweep(problem, axes, args.task, args.workers, csv_path=args.csv,
-                       resume=args.resume, on_row=lambda row, done, total: finished.append(
-                           done))
-    except (GridError, SweepError) as err:
-        raise UsageError(str(err)) from None
-    except KeyboardInterrupt:
-        if args.csv and finished:
-            print(f"\n{finished[-1]} finished points are in {args.csv}; continue with "
-                  "--resume", file=sys.stderr)
-        raise
+    with interrupts.deferred():  # a signal from here on stops the sweep cleanly
+        from .errors import ClusterError, GridError, SweepError
+        from .report import sweep_report
+        from .sweep_grid import parse_vary
+        from .sweep_plots import sweep_figures
+        from .sweeps import MAX_WORKERS, SweepInterrupted, sweep
+
+        if args.resume and not args.csv:
+            raise UsageError("--resume needs --csv OUT, the CSV of the sweep to continue")
+        if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+            raise UsageError(f"--workers {args.workers}: expected an integer in "
+                             f"[1, {MAX_WORKERS}]")
+        if args.workers is not None and args.scheduler:
+            raise UsageError("--workers and --scheduler: give one; on a cluster the sweep "
+                             "uses the cluster's workers")
+        try:
+            axes = [parse_vary(text) for text in args.vary] if args.vary else None
+        except GridError as err:
+            raise UsageError(f"--vary {err}") from None
+        if axes and len({a.path for a in axes}) < len(axes):
+            raise UsageError("--vary: the same key is given twice")
+        _, problem = _problem(args, args.csv, args.json)
+        try:
+            result = sweep(problem, axes, args.task, args.workers, scheduler=args.scheduler,
+                           csv_path=args.csv, resume=args.resume)
+        except (GridError, SweepError) as err:
+            raise UsageError(str(err)) from None
+        except SweepInterrupted as err:
+            name = signal.Signals(err.signum).name
+            print(f"\ninterrupted by {name}: {err.finished} of {err.total} points finished",
+                  file=sys.stderr)
+            _how_to_resume(args, err.finished)
+            return err.exit_code
+        except ClusterError as err:
+            print(f"error: {err}", file=sys.stderr)
+            _how_to_resume(args)
+            return 1
     print(sweep_report(result))
     if args.csv:
         print(f"\nwrote {args.csv}")
@@ -167,18 +182,64 @@ def cmd_sweep(args) -> int:
     return 0 if result.ok else 1
 
 
+def _how_to_resume(args, finished: int | None = None) -> None:
+    """Tell the user where the finished points are and the command that continues."""
+    if not args.csv:
+        if finished:
+            print(f"none of the {finished} finished points were kept: give --csv OUT to keep a "
+                  "sweep's points", file=sys.stderr)
+        return
+    words = ["catapult-opt", "sweep", args.problem]
+    for text in args.vary or []:
+        words += ["--vary", text]
+    for flag in ("task", "workers", "scheduler", "json", "plots"):
+        if getattr(args, flag):
+            words += [f"--{flag}", str(getattr(args, flag))]
+    words += ["--csv", args.csv, "--resume"]
+    print(f"the finished points are in {args.csv}; continue with --resume:\n  "
+          f"{shlex.join(words)}", file=sys.stderr)
+
+
+def cmd_list(args) -> int:
+    """The shipped problems and cords, one line each."""
+    from .cords import SHIPPED_CURVES, shipped_cord
+    from .problem import shipped_problems
+
+    names = shipped_problems()
+    width = max(map(len, [*names, *SHIPPED_CURVES]))
+    print("problems (catapult-opt COMMAND NAME):")
+    for name in names:
+        problem = load_problem(name)
+        commands = ["simulate", "sweep"]
+        if problem.optimisation is not None:
+            commands.append("optimise")
+        if problem.fidelity != "paper":
+            commands.append("compare")
+        study = (f"; a study of {' x '.join(a.path for a in problem.sweep.axes)}"
+                 if problem.sweep is not None else "")
+        print(f"  {name:<{width}}  {problem.name}{study} ({', '.join(commands)})")
+    print("cords (cords.curve: NAME):")
+    for name in SHIPPED_CURVES:
+        cord = shipped_cord(name)
+        print(f"  {name:<{width}}  loading and unloading curves of one cord measured on "
+              f"{cord.reference_length:g} m, up to {cord.max_elongation:g} m elongation")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="catapult-opt",
         description="Design optimiser for reeved UAV bungee catapults.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    parser.add_argument("--version", action="version", version=f"catapult-opt {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     sim = sub.add_parser("simulate", help="simulate one launch from release of the pin to rest")
     sim.add_argument("problem", help="problem file, or the name of a shipped problem")
     sim.add_argument("--json", metavar="OUT", help="write the figures as JSON")
     sim.add_argument("--plots", metavar="DIR", help="write the paper's Figs. 5-9 as PNG")
     sim.set_defaults(run=cmd_simulate)
-    opt = sub.add_parser("optimise", help="optimise the design (the problem's optimise section)")
+    opt = sub.add_parser("optimise", aliases=["optimize"],
+                         help="optimise the design (the problem's optimise section)")
     opt.add_argument("problem", help="problem file, or the name of a shipped problem")
     opt.add_argument("--json", metavar="OUT", help="write the result as JSON")
     opt.add_argument("--plots", metavar="DIR", help="write figures of the verified optimum")
@@ -200,13 +261,18 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--task", choices=("optimise", "simulate"),
                      help="default: sweep.task, else optimise if the file has an optimise "
                      "section")
-    swp.add_argument("--workers", type=int, metavar="N", help="processes (default 1)")
+    swp.add_argument("--workers", type=int, metavar="N", help="processes (default 1; more "
+                     "run on a Dask LocalCluster on this machine)")
+    swp.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster of this "
+                     "scheduler, e.g. tcp://HOST:8786 (default: sweep.scheduler)")
     swp.add_argument("--csv", metavar="OUT", help="the table as CSV, updated as points finish")
     swp.add_argument("--json", metavar="OUT", help="the table as JSON")
     swp.add_argument("--plots", metavar="DIR", help="write the study's figures as PNG")
     swp.add_argument("--resume", action="store_true",
                      help="continue the sweep in --csv, skipping its finished points")
     swp.set_defaults(run=cmd_sweep)
+    lst = sub.add_parser("list", help="the shipped problems and cords, one line each")
+    lst.set_defaults(run=cmd_list)
     return parser
 
 
@@ -214,12 +280,20 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.run(args)
+        code = args.run(args)
+        sys.stdout.flush()  # here, where a closed pipe can still be caught
+        return code
     except (ProblemError, UsageError) as err:
         if args.debug:
             raise
         print(f"error: {err}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader went away (| head): end quietly
+        _quiet_stdout()
+        return 128 + signal.SIGPIPE
+    except Interrupted as err:
+        print("interrupted", file=sys.stderr)
+        return err.exit_code
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
@@ -229,6 +303,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {type(err).__name__}: {err}\n(run with --debug for the traceback)",
               file=sys.stderr)
         return 1
+
+
+def _quiet_stdout() -> None:
+    """Point standard output at /dev/null, so that nothing more fails on the closed pipe."""
+    with contextlib.suppress(OSError):
+        sys.stdout.flush()
+    with contextlib.suppress(OSError, ValueError):  # (no file descriptor: nothing to do)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
 
 
 if __name__ == "__main__":

@@ -24,5 +24,9 @@ class SweepError(ValueError):
     """A sweep that cannot run as asked (its CSV belongs to another sweep, ...)."""
 
 
+class ClusterError(RuntimeError):
+    """The cluster a sweep runs on failed: its scheduler went away, or a task failed there."""
+
+
 class UsageError(Exception):
     """Bad command-line input."""

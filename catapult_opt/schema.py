@@ -323,6 +323,8 @@ SCHEMA = Section("A problem file.", {
                        "the file has an optimise section, else simulate.", required=False),
         "workers": Number("-", "Processes solving points in parallel.", low=1, high=256,
                           integer=True, default=1, required=False),
+        "scheduler": Text("Address of a Dask scheduler to run the sweep on, such as "
+                          "tcp://HOST:8786, instead of local workers (needs the dask extra)."),
         "plot": Section("The study's figure (catapult-opt sweep --plots).", {
             "x": Text("Column on the x axis: a swept path, 'required_release_speed' (m/s), "
                       "...; default: the first swept path."),

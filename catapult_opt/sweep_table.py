@@ -55,11 +55,14 @@ class SweepSettings:
     task : str
         ``"optimise"`` (each point a verified optimum) or ``"simulate"``.
     workers : int
-        Processes; 1 solves in this process.
+        Processes; 1 solves in this process (on a cluster: its workers' threads).
+    scheduler : str or None
+        The Dask scheduler's address, for a sweep run on a cluster.
     """
 
     task: str = "optimise"
     workers: int = 1
+    scheduler: str | None = None
 
 
 @dataclass

@@ -6,33 +6,49 @@ warm-started from the one before it (moved on along the sweep by
 warm-started solve does not give a verified optimum is solved again cold
 before it is called infeasible or failed, unless its warm start was itself a
 converged infeasible point (one already confirmed cold) and every solve
-converged to infeasible again.  Several workers are processes (spawned, so
-safe on every platform), each with its own `Optimiser` and hence its own
-NLPs: CasADi objects are neither thread-safe nor cheap to pickle, so workers
-receive the problem document and the points, and send back plain rows.  Each
-worker takes a contiguous run of the ordered grid, so its warm starts still chain.
+converged to infeasible again.
+
+One worker solves the points in this process.  More workers, or a cluster's
+scheduler, run on Dask (`cluster`): the ordered grid is cut into contiguous
+runs, each a task that builds its own `PointSolver` (CasADi objects are
+neither thread-safe nor cheap to pickle: tasks carry the problem document and
+their points, and send back plain rows), so the warm starts still chain
+within each run.
 
 Finished rows are written to the CSV (atomically, rewritten as each point
 finishes; for a CSV so large that rewriting it would cost more than a tenth of
 the run, less often, and always when the sweep stops), so an interrupted sweep
-keeps them, and ``resume=True`` skips them.  The table and its CSV are
-`sweep_table`'s.
+keeps them, and ``resume=True`` skips them.  SIGINT and SIGTERM stop a sweep
+after the solve in progress (`interrupts`), with `SweepInterrupted`.  The
+table and its CSV are `sweep_table`'s.
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import queue as queue_module
 import signal
 import time
-from collections.abc import Callable
+from collections import OrderedDict
+from collections.abc import Callable, Mapping
+from dataclasses import replace
 from pathlib import Path
 
+from . import interrupts
+from .arguments import (
+    callable_arg,
+    choice_arg,
+    describe,
+    flag_arg,
+    integer_arg,
+    optional_flag_arg,
+    path_arg,
+    problem_arg,
+)
 from .continuation import DEGREE, positions_on_line, predicted
-from .errors import GridError, ProblemError, SweepError
+from .errors import ClusterError, GridError, ProblemError, SweepError
 from .files import write_atomic
-from .problem import Problem, from_dict, load_problem
+from .problem import Problem, from_dict
 from .progress import Progress
+from .schema import leaf_spec
 from .sweep_grid import Axis, axes_of, serpentine
 from .sweep_table import (
     TASKS,
@@ -47,6 +63,36 @@ from .sweep_table import (
     rows_to_csv,
 )
 from .vocabulary import design_of
+
+#: the most workers a sweep may ask for (the schema's bound on sweep.workers)
+MAX_WORKERS = int(leaf_spec("sweep.workers").high)
+
+
+class SweepInterrupted(interrupts.Interrupted):
+    """A sweep stopped by SIGINT or SIGTERM (or a KeyboardInterrupt), its finished points kept.
+
+    Attributes
+    ----------
+    signum : int
+        The signal; `exit_code` is 130 for SIGINT, 143 for SIGTERM.
+    finished : int
+        Points finished, in this run or read back from the CSV: the rows of
+        the CSV, if one was given.
+    total : int
+        Points in the grid.
+    csv_path : Path or None
+        Where the finished points are.
+    result : SweepResult
+        The table of the finished points.
+    """
+
+    def __init__(self, signum: int, result: SweepResult, total: int, csv_path):
+        self.result, self.finished, self.total = result, len(result.rows), total
+        self.csv_path = csv_path
+        kept = (f"; they are in {csv_path}, and resume=True continues the sweep"
+                if csv_path is not None else "")
+        super().__init__(signum, f"sweep stopped by {signal.Signals(signum).name} with "
+                                 f"{self.finished} of {total} points finished{kept}")
 
 
 class PointSolver:
@@ -69,6 +115,10 @@ class PointSolver:
         self.task = task
         self.optimiser = Optimiser()
         self.tag = digest(self.base, task)
+        self.start_run()
+
+    def start_run(self) -> None:
+        """Forget the warm starts: the next point begins a run of its own."""
         self.warm = None     # the last converged result of this run
         self.history = []    # (values, result) of the last converged results, oldest first
 
@@ -157,34 +207,28 @@ def _still_infeasible(warm, result) -> bool:
     return _infeasible(warm) and _infeasible(result)
 
 
-def _worker(document: dict, source: str, task: str, chunk: list, queue, wid: int) -> None:
-    """A worker process: solve a contiguous run of points, sending each row back."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops us
-    try:
-        solver = PointSolver(document, source, task)
-        for point, values in chunk:
-            queue.put(("row", wid, solver.solve(point, values)))
-    except BaseException as err:
-        queue.put(("error", wid, f"{type(err).__name__}: {err}"))
-    queue.put(("done", wid, None))
+_SOLVERS: OrderedDict = OrderedDict()  # a process's PointSolvers, by problem and task
 
 
-def chunks(items: list, n: int) -> list[list]:
-    """``items`` cut into ``n`` contiguous runs of nearly equal length."""
-    n = max(1, min(n, len(items)))
-    size, extra = divmod(len(items), n)
-    out, i = [], 0
-    for k in range(n):
-        j = i + size + (k < extra)
-        out.append(items[i:j])
-        i = j
-    return out
+def point_solver(document: dict, source: str, task: str) -> PointSolver:
+    """The process's `PointSolver` for a problem and task, built on first use.
+
+    All that a worker sets up (the problem, the optimiser with its NLPs and
+    simulators) happens here, once per process, however many runs it solves.
+    """
+    key = (digest(from_dict(document, source), task), source)
+    if key not in _SOLVERS:
+        _SOLVERS[key] = PointSolver(document, source, task)
+        while len(_SOLVERS) > 4:
+            _SOLVERS.popitem(last=False)
+    _SOLVERS.move_to_end(key)
+    return _SOLVERS[key]
 
 
 # -- the sweep --------------------------------------------------------------------
-def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
+def sweep(problem: Problem | str | Path, vary: Mapping | list[Axis] | None = None,
           task: str | None = None, workers: int | None = None, *,
-          csv_path: str | Path | None = None, resume: bool = False,
+          scheduler=None, csv_path: str | Path | None = None, resume: bool = False,
           on_row: Callable[[dict, int, int], None] | None = None,
           progress: bool | None = None) -> SweepResult:
     """Solve a problem over the full-factorial grid of ``vary``.
@@ -193,15 +237,21 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
     ----------
     problem : Problem, or a path or shipped name
         The base problem; each point changes the swept keys only.
-    vary : dict or list of Axis, optional
-        Dotted problem-file path -> values (a list, ``"START:STOP:COUNT"`` or
-        ``"V1,V2"``), in the key's own unit, e.g. ``{"uav.mass": [150, 160]}``
-        (kg).  Default: the problem file's ``sweep.vary``.
+    vary : mapping or list of Axis, optional
+        Dotted problem-file path -> values, in the key's own unit: numbers (a
+        list, a numpy array, a range, a pandas Series), ``"START:STOP:COUNT"``
+        or ``"V1,V2"``; e.g. ``{"uav.mass": np.linspace(150, 160, 3)}`` (kg).
+        Default: the problem file's ``sweep.vary``.
     task : {"optimise", "simulate"}, optional
         Default: ``sweep.task``, else optimise if the problem has an
         ``optimise`` section, else simulate.
     workers : int, optional
-        Processes; default ``sweep.workers`` or 1 (solve in this process).
+        1 solves in this process; more start a Dask LocalCluster of that many
+        worker processes (on 127.0.0.1) for the sweep.  Default
+        ``sweep.workers`` or 1.
+    scheduler : str or distributed.Client, optional
+        Run on an existing Dask cluster instead: its scheduler's address
+        (``"tcp://host:8786"``) or a Client.  Default ``sweep.scheduler``.
     csv_path : path, optional
         CSV rewritten atomically as each point finishes.
     resume : bool
@@ -216,29 +266,82 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
     Returns
     -------
     SweepResult
-        The table, rows in the serpentine order of the grid.
+        The table, rows in the serpentine order of the grid (`SweepResult.to_pandas`
+        gives them in grid order).
+
+    Raises
+    ------
+    SweepInterrupted
+        On SIGINT or SIGTERM (or a KeyboardInterrupt), after the solve in
+        progress, every finished point kept (in the CSV, and in its ``result``).
+    ClusterError
+        When the cluster's scheduler goes away or a task fails there; the
+        finished points are in the CSV.
     """
-    if not isinstance(problem, Problem):
-        problem = load_problem(problem)
+    with interrupts.deferred():
+        return _sweep(problem, vary, task, workers, scheduler, csv_path, resume, on_row,
+                      progress)
+
+
+def _arguments(problem, vary, task, workers, scheduler, csv_path, resume, on_row, progress):
+    """Every argument of `sweep` checked, with its defaults from the problem's sweep section."""
+    problem = problem_arg(problem)
+    task = choice_arg(task, "task", TASKS)
+    csv_path = path_arg(csv_path, "csv_path")
+    resume = flag_arg(resume, "resume")
+    on_row = callable_arg(on_row, "on_row", "a function on_row(row, done, total)")
+    progress = optional_flag_arg(progress, "progress")
+    if workers is not None:
+        workers = integer_arg(workers, "workers", 1, MAX_WORKERS)
+    if scheduler is not None and not isinstance(scheduler, str):
+        from .cluster import distributed
+
+        if not isinstance(scheduler, distributed().Client):
+            raise TypeError("scheduler: expected a Dask scheduler's address (such as "
+                            "'tcp://host:8786') or a distributed.Client, got "
+                            f"{describe(scheduler)}")
+    if isinstance(scheduler, str) and not scheduler.strip():
+        raise ValueError("scheduler = '': expected a Dask scheduler's address, such as "
+                         "'tcp://host:8786'")
+    if scheduler is not None and workers is not None:
+        raise ValueError(f"workers = {workers} and scheduler = {scheduler!r}: give one; on a "
+                         "cluster the sweep uses the cluster's workers")
     section = problem.sweep
     if vary is None:
         if section is None:
             raise SweepError(f"{problem.source}: nothing to vary; give vary (--vary "
                              "PATH=START:STOP:COUNT) or a sweep section in the problem file")
         axes = list(section.axes)
+    elif isinstance(vary, Mapping):
+        axes = axes_of(dict(vary))
+    elif isinstance(vary, (list, tuple)) and all(isinstance(a, Axis) for a in vary):
+        axes = list(vary)
+        if not axes:
+            raise GridError("vary = []: nothing to vary; give at least one key and its values")
     else:
-        axes = vary if isinstance(vary, list) else axes_of(dict(vary))
+        raise TypeError("vary: expected a mapping of dotted problem-file paths to values, "
+                        "such as {'uav.mass': np.linspace(120, 190, 36)}, or a list of Axis, "
+                        f"got {describe(vary)}")
+    if len({a.path for a in axes}) < len(axes):
+        raise GridError("vary: the same key is given twice")
     task = task or (section and section.task) or ("optimise" if problem.optimisation
                                                   else "simulate")
-    if task not in TASKS:
-        raise SweepError(f"task {task!r}: expected one of {', '.join(TASKS)}")
     if task == "optimise" and problem.optimisation is None:
         raise ProblemError(problem.source, ["optimise: missing section; a sweep with task "
                                             "optimise needs optimise.objective and "
                                             "optimise.variables"])
-    workers = int(workers or (section and section.workers) or 1)
-    if workers < 1:
-        raise SweepError(f"workers = {workers}: expected an integer >= 1")
+    if scheduler is None and workers is None:
+        scheduler = section.scheduler if section is not None else None
+        workers = None if scheduler else (section.workers if section is not None else 1)
+    if resume and csv_path is None:
+        raise SweepError("resume needs the CSV of the sweep to continue (--csv OUT)")
+    return problem, axes, task, workers, scheduler, csv_path, resume, on_row, progress
+
+
+def _sweep(*args) -> SweepResult:
+    problem, axes, task, workers, scheduler, csv_path, resume, on_row, progress = \
+        _arguments(*args)
+    section = problem.sweep
     plot = section.plot if section is not None else {}
     for key in ("x", "y", "series"):
         if plot.get(key) and plot[key] not in columns_of(axes):
@@ -248,12 +351,9 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
     problems = _validate_points(problem, points)
     tag = digest(problem, task)
     done: dict[int, dict] = {}
-    if resume:
-        if csv_path is None:
-            raise SweepError("resume needs the CSV of the sweep to continue (--csv OUT)")
-        if Path(csv_path).exists():
-            done = finished_rows(read_csv(csv_path, axes), axes, points, tag, csv_path)
-    settings = SweepSettings(task, workers)
+    if resume and Path(csv_path).exists():
+        done = finished_rows(read_csv(csv_path, axes), axes, points, tag, csv_path)
+    settings = SweepSettings(task, workers or 1, scheduler_name(scheduler))
     result = SweepResult(problem, axes, settings, [], resumed=len(done))
     pending = [(i, values) for i, values in enumerate(points) if i not in done]
     bar = Progress(len(points), f"sweep {problem.name}", enabled=progress)
@@ -275,6 +375,8 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
         writes.update(cost=time.perf_counter() - now, end=time.perf_counter(), dirty=False)
 
     def record(row: dict) -> None:
+        if row["point"] in done:  # sent again by a task that Dask ran a second time
+            return
         done[row["point"]] = row
         result.solved.append(row["point"])
         save()
@@ -283,19 +385,42 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
             on_row(row, len(done), len(points))
 
     try:
-        if workers == 1 or len(pending) <= 1:
-            solver = PointSolver(problem.document, problem.source, task)
+        interrupts.check()
+        if scheduler is None and (workers == 1 or len(pending) <= 1):
+            solver = point_solver(problem.document, problem.source, task)
+            solver.start_run()
             for point, values in pending:
                 record(solver.solve(point, values, problems[point]))
-        else:
-            _parallel(problem, task, chunks(pending, workers), record)
+                interrupts.check()
+        elif pending:
+            from .cluster import client_for, cut, solve_runs, worker_threads
+
+            with client_for(scheduler, min(workers or 1, len(pending))) as client:
+                interrupts.check()
+                n = workers or worker_threads(client)
+                result.settings = replace(settings, workers=n)
+                solve_runs(client, cut(pending, n), problem.document, problem.source, task,
+                           record)
+    except KeyboardInterrupt as err:
+        signum = getattr(err, "signum", signal.SIGINT)
+        if writes["dirty"]:
+            save(force=True)
+        result.rows = [done[i] for i in sorted(done)]
+        raise SweepInterrupted(signum, result, len(points), csv_path) from None
     finally:
         if writes["dirty"]:
-            save(force=True)  # also on Ctrl-C or an error: every finished point kept
+            save(force=True)  # also on an error: every finished point kept
         bar.close()
         result.wall_time = time.perf_counter() - t0
     result.rows = [done[i] for i in sorted(done)]
     return result
+
+
+def scheduler_name(scheduler) -> str | None:
+    """The address a sweep runs on, for its report: None for this machine's own workers."""
+    if scheduler is None or isinstance(scheduler, str):
+        return scheduler
+    return getattr(scheduler, "scheduler", None) and scheduler.scheduler.address
 
 
 def _validate_points(problem: Problem, points: list[dict]) -> list[Problem]:
@@ -313,45 +438,5 @@ def _validate_points(problem: Problem, points: list[dict]) -> list[Problem]:
     return problems
 
 
-def _parallel(problem: Problem, task: str, runs: list[list], record) -> None:
-    """Solve each run of points in its own spawned process; record rows as they come."""
-    ctx = mp.get_context("spawn")
-    queue = ctx.Queue()
-    procs = [ctx.Process(target=_worker, args=(problem.document, problem.source, task, run,
-                                               queue, k), daemon=True)
-             for k, run in enumerate(runs)]
-    for p in procs:
-        p.start()
-    running, errors = set(range(len(procs))), []
-    try:
-        while running:
-            try:
-                kind, wid, payload = queue.get(timeout=0.5)
-            except queue_module.Empty:
-                dead = [k for k in running if not procs[k].is_alive()]
-                if dead and queue.empty():
-                    time.sleep(0.2)  # a row or "done" may still be in the pipe
-                    if queue.empty():
-                        codes = ", ".join(str(procs[k].exitcode) for k in dead)
-                        raise RuntimeError(f"{len(dead)} sweep worker(s) died (exit code "
-                                           f"{codes}); the finished points are kept, run "
-                                           "again with resume") from None
-                continue
-            if kind == "row":
-                record(payload)
-            elif kind == "error":
-                errors.append(payload)
-            else:
-                running.discard(wid)
-    finally:
-        for p in procs:
-            if p.is_alive():
-                p.terminate()
-            p.join(timeout=5)
-        queue.close()
-    if errors:
-        raise RuntimeError(f"a sweep worker failed: {errors[0]}")
-
-
-__all__ = ["Axis", "GridError", "PointSolver", "SweepError", "SweepResult", "SweepSettings",
-           "sweep"]
+__all__ = ["Axis", "ClusterError", "GridError", "PointSolver", "SweepError",
+           "SweepInterrupted", "SweepResult", "SweepSettings", "point_solver", "sweep"]
