@@ -1,30 +1,30 @@
 """Sweeps on Dask (dask.distributed): runs of the serpentine order as tasks.
 
-A parallel sweep cuts its ordered grid into contiguous runs (`cut`) and
-submits each run as one task, on a LocalCluster started for the sweep
-(worker processes of one thread each: IPOPT is not thread-safe) or on an
-existing cluster through its scheduler's address or a `distributed.Client`.
+A sweep on a cluster cuts its ordered grid into contiguous runs
+(`sweeps.runs_of`, at most `RUN_POINTS` each, a multiple of the cluster's
+worker threads) and submits each run as one task, through the scheduler's
+address or a `distributed.Client` (of a LocalCluster too: its workers should
+have one thread each, since IPOPT is not thread-safe; a process runs one
+run at a time whatever its threads).
 A task solves its run's points one after another, each warm-started from
 the last (`sweeps.PointSolver`), and puts each row on a queue held by the
 scheduler as soon as it is solved, so that rows stream back to the sweep,
 which writes them to its CSV as they come.
 
-Faults.  After each row the task records on the scheduler how many points of
-its run it has sent.  A worker that dies (kill -9) takes only the point it
-was solving with it: Dask runs the task again elsewhere, and the new attempt
-starts at the first point not yet sent.  A row sent twice (the worker died
-between sending it and recording it) is recorded once by the sweep.  If the
-scheduler goes away, the sweep stops with `ClusterError`, every finished
-point already in the CSV, and ``resume`` finishes it.  On an interrupt the
-sweep tells its tasks to stop after their current point and cancels them.
+Faults.  For each run the sweep keeps on the scheduler how many of its
+points have come back (updated as rows arrive, every `POLL` seconds).  A
+worker that dies (kill -9) takes with it the point it was solving (and any
+row still on its way): Dask runs the task again on another worker, and the
+new attempt starts at the first point that has not come back.  A row that
+comes back twice is recorded once.  If the scheduler goes away, the sweep
+stops with `ClusterError`, every finished point already in the CSV, and
+``resume`` finishes it.  On an interrupt the sweep tells its tasks to stop
+(they look every `STOP_LOOK` seconds) and cancels them.
 """
 
 from __future__ import annotations
 
 import contextlib
-import logging
-import math
-import signal
 import threading
 import time
 import uuid
@@ -38,10 +38,14 @@ from .errors import ClusterError, SweepError
 #: most points in one task on a cluster: enough to pay the run's cold first point
 #: many times over, few enough that Dask can balance the load
 RUN_POINTS = 200
-#: seconds between looks at the queue of rows
-POLL = 0.02
-#: seconds to wait for a scheduler to answer
+#: seconds between the sweep's looks at the queue of rows
+POLL = 0.1
+#: seconds between a task's looks at the sweep's stop event
+STOP_LOOK = 0.25
+#: seconds to wait for a scheduler to answer a connection
 CONNECT_TIMEOUT = 10.0
+#: seconds to wait for the scheduler's answer to one request during the sweep
+ANSWER = 1.0
 INSTALL = "pip install 'catapult-opt[dask]'"
 
 
@@ -50,23 +54,9 @@ def distributed():
     try:
         import distributed as module
     except ImportError:
-        raise SweepError("parallel sweeps run on dask.distributed, which is not installed: "
+        raise SweepError("sweeps on a cluster run on dask.distributed, which is not installed: "
                          f"{INSTALL}") from None
     return module
-
-
-def cut(pending: list, workers: int) -> list[list]:
-    """``pending`` cut into contiguous runs, a multiple of ``workers`` of them, each at most
-    `RUN_POINTS` long."""
-    workers = max(1, min(workers, len(pending)))
-    n = workers * math.ceil(len(pending) / (workers * RUN_POINTS))
-    size, extra = divmod(len(pending), n)
-    runs, i = [], 0
-    for k in range(n):
-        j = i + size + (k < extra)
-        runs.append(pending[i:j])
-        i = j
-    return [r for r in runs if r]
 
 
 # -- on a worker ------------------------------------------------------------------
@@ -106,7 +96,7 @@ _RUN_LOCK = threading.Lock()  # one run at a time per process, whatever the work
 
 
 def solve_run(run: Run) -> int:
-    """Solve the points of ``run`` not yet sent, putting each row on the sweep's queue.
+    """Solve the points of ``run`` not yet recorded, putting each row on the sweep's queue.
 
     Executed on a Dask worker.  Returns how many points this attempt solved.
     """
@@ -118,67 +108,42 @@ def solve_run(run: Run) -> int:
         raise ClusterError(f"this worker runs catapult_opt {__version__}, the sweep "
                            f"{run.version}; install the same version on every worker")
     with _RUN_LOCK:
-        sent, rows, stop = Variable(run.sent_name), Queue(run.key), Event(f"{run.key}-stop")
-        first = int(sent.get())
+        rows, stop = Queue(run.key), Event(f"{run.key}-stop")
+        first = int(Variable(run.sent_name).get())  # > 0 when Dask runs the task again
         solver = point_solver(run.document, run.source, run.task)
         solver.start_run()
-        solved = 0
+        solved, looked = 0, time.monotonic()
         try:
-            for k in range(first, len(run.points)):
-                if stop.is_set():
-                    break
-                point, values = run.points[k]
+            for point, values in run.points[first:]:
+                if time.monotonic() - looked > STOP_LOOK:
+                    if stop.is_set():
+                        break
+                    looked = time.monotonic()
                 rows.put(solver.solve(point, values))
-                sent.set(k + 1)
                 solved += 1
         finally:
             rows.close()  # this task's hold on the queue; the sweep keeps its own
         return solved
 
 
-def dask_setup(worker) -> None:
-    """Preload of the workers of a sweep's LocalCluster: Ctrl-C is the sweep's to handle.
-
-    A terminal's Ctrl-C reaches every process of the foreground group; the
-    sweep stops its workers itself, after keeping every finished point.
-    """
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 # -- on the sweep's side ------------------------------------------------------------
 @contextmanager
-def client_for(scheduler, workers: int) -> Iterator[object]:
-    """A Client: of ``scheduler`` (a Client, or an address), else of a new LocalCluster.
-
-    A LocalCluster listens on 127.0.0.1 only and is closed at the end; a
-    Client passed in is left open.
-    """
+def client_for(scheduler) -> Iterator[object]:
+    """A Client of ``scheduler``: the Client itself (left open), or one to its address."""
     dd = distributed()
     if isinstance(scheduler, dd.Client):
         yield scheduler
         return
-    if scheduler is not None:
-        try:
-            client = dd.Client(scheduler, timeout=CONNECT_TIMEOUT)
-        except (OSError, ValueError, TypeError) as err:
-            raise SweepError(f"scheduler {scheduler!r}: cannot connect ({err}); expected the "
-                             "address of a running `dask scheduler`, such as "
-                             "tcp://HOST:8786") from None
-        try:
-            yield client
-        finally:
-            _quietly(client.close, timeout=2)
-        return
-    cluster = dd.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                              host="127.0.0.1", dashboard_address=None,
-                              silence_logs=logging.ERROR, preload=[__name__])
-    client = dd.Client(cluster)
+    try:
+        client = dd.Client(scheduler, timeout=CONNECT_TIMEOUT)
+    except (OSError, ValueError, TypeError) as err:
+        raise SweepError(f"scheduler {scheduler!r}: cannot connect ({err}); expected the "
+                         "address of a running `dask scheduler`, such as "
+                         "tcp://HOST:8786") from None
     try:
         yield client
     finally:
-        _quietly(client.close, timeout=2)
-        _quietly(cluster.close, timeout=5)
+        _quietly(client.close, timeout=ANSWER if client.status == "running" else 0.1)
 
 
 def worker_threads(client) -> int:
@@ -191,6 +156,8 @@ def solve_runs(client, runs: list[list], document: dict, source: str, task: str,
                record: Callable[[dict], None]) -> None:
     """Solve every run as a task on ``client``'s cluster; ``record`` each row as it comes.
 
+    For each run the sweep keeps on the scheduler how many of its points are
+    recorded (a Variable), which is where a task that Dask runs again starts.
     Raises `ClusterError` when the scheduler goes away or a task fails, and
     `interrupts.Interrupted` on a signal; either way the tasks are told to
     stop after their current point and are cancelled.
@@ -199,19 +166,40 @@ def solve_runs(client, runs: list[list], document: dict, source: str, task: str,
     key = f"catapult-sweep-{uuid.uuid4().hex[:16]}"
     specs = [Run(key, i, document, source, task, tuple(run), __version__)
              for i, run in enumerate(runs)]
-    names = [s.sent_name for s in specs]
+    run_of = {point: i for i, run in enumerate(runs) for point, _ in run}
+    seen: set[int] = set()      # points whose rows came back
+    recorded = [0] * len(runs)  # leading points of each run that came back
     futures: list = []
     try:
         queue = dd.Queue(key, client=client)
-        for name in names:
-            dd.Variable(name, client=client).set(0)
+        progress = [dd.Variable(s.sent_name, client=client) for s in specs]
+        for v in progress:
+            v.set(0)
         futures = [client.submit(solve_run, s, key=f"{key}-run-{s.index}", pure=False)
                    for s in specs]
         while True:
             interrupts.check()
+            if client.status != "running":  # the connection to the scheduler is lost
+                raise OSError(f"the client is {client.status}")
             finished = all(f.done() for f in futures)  # rows of a finished task are queued
-            for row in queue.get(batch=True):
+            advanced = set()
+            try:
+                batch = queue.get(batch=True, callback_timeout=ANSWER)
+            except TimeoutError:
+                continue  # a busy scheduler; one that went away shows in client.status
+            for row in batch:
                 record(row)
+                seen.add(row["point"])
+                advanced.add(run_of[row["point"]])
+            for i in advanced:
+                points = runs[i]
+                n = recorded[i]
+                while n < len(points) and points[n][0] in seen:
+                    n += 1
+                if n > recorded[i]:
+                    recorded[i] = n
+                    with contextlib.suppress(TimeoutError):  # set again with the next row
+                        progress[i].set(n, callback_timeout=ANSWER)
             failed = next((f for f in futures if f.status == "error"), None)
             if failed is not None:
                 err = failed.exception()
@@ -221,13 +209,16 @@ def solve_runs(client, runs: list[list], document: dict, source: str, task: str,
                 return
             time.sleep(POLL)
     except (OSError, dd.comm.CommClosedError) as err:
-        raise ClusterError(f"lost the scheduler ({type(err).__name__}: {err})") from None
+        where = getattr(getattr(client, "scheduler", None), "address", "?")
+        raise ClusterError(f"lost the scheduler at {where} ({type(err).__name__})") from None
     finally:
-        _quietly(lambda: dd.Event(f"{key}-stop", client=client).set())
-        _quietly(client.cancel, futures)
-        for name in names:
-            _quietly(lambda name=name: dd.Variable(name, client=client).delete())
-        _quietly(lambda: dd.Queue(key, client=client).close())
+        if client.status == "running":  # else the scheduler and what it held are gone
+            _quietly(lambda: dd.Event(f"{key}-stop", client=client).set(
+                callback_timeout=ANSWER))
+            _quietly(client.cancel, futures)
+            for s in specs:
+                _quietly(lambda s=s: dd.Variable(s.sent_name, client=client).delete())
+            _quietly(lambda: dd.Queue(key, client=client).close())
 
 
 def _quietly(fn, *args, **kwargs) -> None:

@@ -8,11 +8,12 @@ before it is called infeasible or failed, unless its warm start was itself a
 converged infeasible point (one already confirmed cold) and every solve
 converged to infeasible again.
 
-One worker solves the points in this process.  More workers, or a cluster's
-scheduler, run on Dask (`cluster`): the ordered grid is cut into contiguous
-runs, each a task that builds its own `PointSolver` (CasADi objects are
-neither thread-safe nor cheap to pickle: tasks carry the problem document and
-their points, and send back plain rows), so the warm starts still chain
+One worker solves the points in this process.  More workers are processes
+of this machine (`pool`); a cluster's scheduler runs the sweep on Dask
+(`cluster`).  Either way the ordered grid is cut into contiguous runs
+(`runs_of`), each solved by a `PointSolver` of its own (CasADi objects are
+neither thread-safe nor cheap to pickle: workers get the problem document
+and their points, and send back plain rows), so the warm starts still chain
 within each run.
 
 Finished rows are written to the CSV (atomically, rewritten as each point
@@ -225,6 +226,22 @@ def point_solver(document: dict, source: str, task: str) -> PointSolver:
     return _SOLVERS[key]
 
 
+def runs_of(pending: list, workers: int, longest: int | None = None) -> list[list]:
+    """``pending`` cut into contiguous runs of nearly equal length, one per worker.
+
+    With ``longest``, into a multiple of ``workers`` runs, each at most that long.
+    """
+    workers = max(1, min(workers, len(pending)))
+    n = workers * (-(-len(pending) // (workers * longest)) if longest else 1)
+    size, extra = divmod(len(pending), n)
+    runs, i = [], 0
+    for k in range(n):
+        j = i + size + (k < extra)
+        runs.append(pending[i:j])
+        i = j
+    return [r for r in runs if r]
+
+
 # -- the sweep --------------------------------------------------------------------
 def sweep(problem: Problem | str | Path, vary: Mapping | list[Axis] | None = None,
           task: str | None = None, workers: int | None = None, *,
@@ -246,9 +263,8 @@ def sweep(problem: Problem | str | Path, vary: Mapping | list[Axis] | None = Non
         Default: ``sweep.task``, else optimise if the problem has an
         ``optimise`` section, else simulate.
     workers : int, optional
-        1 solves in this process; more start a Dask LocalCluster of that many
-        worker processes (on 127.0.0.1) for the sweep.  Default
-        ``sweep.workers`` or 1.
+        1 solves in this process; more start that many worker processes on
+        this machine.  Default ``sweep.workers`` or 1.
     scheduler : str or distributed.Client, optional
         Run on an existing Dask cluster instead: its scheduler's address
         (``"tcp://host:8786"``) or a Client.  Default ``sweep.scheduler``.
@@ -392,15 +408,20 @@ def _sweep(*args) -> SweepResult:
             for point, values in pending:
                 record(solver.solve(point, values, problems[point]))
                 interrupts.check()
-        elif pending:
-            from .cluster import client_for, cut, solve_runs, worker_threads
+        elif scheduler is None:
+            from . import pool
 
-            with client_for(scheduler, min(workers or 1, len(pending))) as client:
+            pool.solve_runs(runs_of(pending, workers), problem.document, problem.source,
+                            task, record)
+        elif pending:
+            from . import cluster
+
+            with cluster.client_for(scheduler) as client:
                 interrupts.check()
-                n = workers or worker_threads(client)
+                n = cluster.worker_threads(client)
                 result.settings = replace(settings, workers=n)
-                solve_runs(client, cut(pending, n), problem.document, problem.source, task,
-                           record)
+                cluster.solve_runs(client, runs_of(pending, n, cluster.RUN_POINTS),
+                                   problem.document, problem.source, task, record)
     except KeyboardInterrupt as err:
         signum = getattr(err, "signum", signal.SIGINT)
         if writes["dirty"]:
