@@ -116,9 +116,18 @@ def with_corrections(problem: Problem, on) -> Problem:
                                                        for c in CORRECTIONS}})
 
 
-def compare(problem: Problem, optimiser: Optimiser | None = None,
+def compare(problem: Problem | str, optimiser: Optimiser | None = None,
             breakdown: bool = True) -> Comparison:
-    """Evaluate the paper and full variants of a full-fidelity problem."""
+    """Evaluate the paper and full variants of a full-fidelity problem.
+
+    ``problem`` may be a Problem, a path or a shipped name (``paper_vs_full``);
+    ``breakdown`` adds each correction alone and left out.
+    """
+    from .arguments import flag_arg, instance_arg, problem_arg
+
+    problem = problem_arg(problem)
+    instance_arg(optimiser, "optimiser", Optimiser, "a catapult_opt Optimiser")
+    breakdown = flag_arg(breakdown, "breakdown")
     if problem.fidelity == "paper":
         raise ProblemError(problem.source, ["fidelity = 'paper': the comparison needs a "
                                             "problem of fidelity full"])

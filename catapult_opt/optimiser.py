@@ -347,12 +347,17 @@ class Optimiser:
 
         Parameters
         ----------
-        problem : Problem
+        problem : Problem, or a path or shipped name
             A problem with an ``optimise`` section.
         warm : OptimisationResult, optional
             The result of a neighbouring problem of the same structure (a
             sweep's previous point): every solve starts from its solutions.
         """
+        from .arguments import instance_arg, problem_arg
+
+        problem = problem_arg(problem)
+        instance_arg(warm, "warm", OptimisationResult,
+                     "the OptimisationResult of a neighbouring problem")
         o = problem.optimisation
         if o is None:
             raise ProblemError(problem.source, ["optimise: missing section; add "
@@ -497,7 +502,15 @@ def diagnose(problem: Problem, check: Verification, converged: bool) -> list[str
 _DEFAULT = Optimiser()
 
 
-def optimise(problem: Problem, warm: OptimisationResult | None = None,
+def optimise(problem: Problem | str, warm: OptimisationResult | None = None,
              optimiser: Optimiser | None = None) -> OptimisationResult:
-    """Optimise a problem's design (see `Optimiser.optimise`)."""
+    """Optimise a problem's design and verify it by simulation (see `Optimiser.optimise`).
+
+    ``problem`` may be a Problem, a path to a problem file or a shipped
+    problem's name; ``warm`` the result of a neighbouring problem of the same
+    structure; ``optimiser`` one to reuse (its NLPs and simulators are kept).
+    """
+    from .arguments import instance_arg
+
+    instance_arg(optimiser, "optimiser", Optimiser, "a catapult_opt Optimiser")
     return (optimiser or _DEFAULT).optimise(problem, warm)

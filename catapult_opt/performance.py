@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -147,10 +148,75 @@ def simulator_for(problem: Problem) -> Simulator:
     return Simulator(problem.fidelity, problem.simulation)
 
 
-def simulate(problem: Problem, simulator: Simulator | None = None
-             ) -> tuple[Trajectory, Performance]:
-    """Simulate the problem's launcher as it stands; return trajectory and figures."""
+class SimulationResult(NamedTuple):
+    """A simulated launch: its time history and its figures.
+
+    A named pair, so ``trajectory, performance = simulate(problem)`` unpacks it.
+
+    Attributes
+    ----------
+    trajectory : Trajectory
+        The time history (t in s, x in m, v in m/s, a in m/s^2, the work of
+        each force in J, the events); `to_pandas` gives it as a DataFrame.
+    performance : Performance
+        The figures, the energy audit and each requirement's margin.
+    """
+
+    trajectory: Trajectory
+    performance: Performance
+
+    @property
+    def figures(self) -> dict:
+        """Rail length (m), release speed (m/s), peak acceleration (g), efficiency, ..."""
+        return self.performance.figures()
+
+    @property
+    def energy(self) -> EnergyAudit | None:
+        """The energy audit up to release, J (None if the UAV is never released)."""
+        return self.performance.energy
+
+    @property
+    def margins(self) -> dict:
+        """Each requirement's margin in its unit (g, m/s, m), positive when it holds."""
+        return dict(self.performance.margins)
+
+    @property
+    def feasible(self) -> bool:
+        """The UAV was released and every requirement holds."""
+        return self.performance.feasible
+
+    def to_dict(self) -> dict:
+        """The figures as plain data, for JSON (as ``simulate --json`` writes them)."""
+        return self.performance.to_dict()
+
+    def to_pandas(self):
+        """The time history as a pandas DataFrame (`frames.trajectory_frame`; needs pandas)."""
+        from .frames import trajectory_frame
+
+        return trajectory_frame(self.trajectory)
+
+
+def simulate(problem: Problem | str, simulator: Simulator | None = None) -> SimulationResult:
+    """Simulate the problem's launcher as it stands, from the release of the pin to rest.
+
+    Parameters
+    ----------
+    problem : Problem, or a path or shipped name
+        The launcher and its requirements.
+    simulator : Simulator, optional
+        One of the problem's fidelity to reuse (its integrators are built once).
+
+    Returns
+    -------
+    SimulationResult
+        ``(trajectory, performance)``, with ``figures``, ``energy``, ``margins``
+        and ``to_pandas()`` for the time history.
+    """
+    from .arguments import instance_arg, problem_arg
+
+    problem = problem_arg(problem)
+    instance_arg(simulator, "simulator", Simulator, "a catapult_opt Simulator")
     simulator = simulator or simulator_for(problem)
     p = parameter_values(problem.launcher)
     trajectory = simulator.run(p)
-    return trajectory, evaluate(trajectory, problem, p)
+    return SimulationResult(trajectory, evaluate(trajectory, problem, p))

@@ -109,6 +109,7 @@ class SweepResult:
 
     def unit(self, column: str) -> str:
         """The unit of a column (a swept path's from the schema)."""
+        self._check_column(column, "column")
         for a in self.axes:
             if a.path == column:
                 return a.unit
@@ -118,11 +119,21 @@ class SweepResult:
 
     def column(self, name: str) -> list:
         """One column's values, in row order."""
+        self._check_column(name, "name")
         return [row.get(name) for row in self.rows]
 
     def count(self, status: str) -> int:
         """How many points have this status."""
+        if not isinstance(status, str):
+            raise TypeError(f"status: expected text such as 'optimal', got {status!r}")
         return sum(row["status"] == status for row in self.rows)
+
+    def _check_column(self, name, parameter: str) -> None:
+        if not isinstance(name, str):
+            raise TypeError(f"{parameter}: expected a column name (text), got {name!r}")
+        if name not in self.columns:
+            raise ValueError(f"{parameter} = {name!r}: not a column of this sweep (columns: "
+                             f"{', '.join(self.columns)})")
 
     @property
     def ok(self) -> bool:
@@ -147,6 +158,36 @@ class SweepResult:
 
     def write_json(self, path: str | Path) -> None:
         write_json(path, self.to_dict())
+
+    def to_pandas(self, only_verified: bool = True):
+        """The table as a pandas DataFrame, in grid order (needs pandas).
+
+        Grid order: the first swept key slowest, each key's values in the
+        order given (the rows are in the serpentine order solved).  Numeric
+        columns are int64 or float64 (pandas' Int64 for an integer column with
+        gaps), ``verified`` bool, text columns objects.  With
+        ``only_verified`` (task optimise), the objective, figures, margins and
+        design of a point without a verified optimum are NaN: what it reached
+        is not a design that works (`rows` keep them).  ``attrs["units"]``
+        maps each column to its unit.
+        """
+        from .arguments import flag_arg
+        from .frames import sweep_frame
+
+        return sweep_frame(self, flag_arg(only_verified, "only_verified"))
+
+    def to_xarray(self, only_verified: bool = True):
+        """The table as an xarray Dataset with one dimension per swept key (needs xarray).
+
+        The coordinates are each key's values in the order given; every other
+        column is a variable over them (NaN or None where a point is
+        missing), with its unit in ``attrs["units"]``.  ``only_verified`` as
+        in `to_pandas`.
+        """
+        from .arguments import flag_arg
+        from .frames import sweep_dataset
+
+        return sweep_dataset(self, flag_arg(only_verified, "only_verified"))
 
 
 def columns_of(axes: list[Axis]) -> list[str]:
