@@ -1,6 +1,7 @@
 """A 36-point mass sweep of paper_min_rail: catapult_opt (1 and 2 workers) and the scipy peer.
 
-    python benchmarks/bench_sweep.py [--runs 3] [--points 36]
+    python benchmarks/bench_sweep.py [--runs 3] [--points 36] [--envelope-runs 5]
+                                     [--envelope-only]
 
 uav.mass runs from 120 to 190 kg.  catapult_opt solves each point the way
 ``optimise`` does (the relaxation, the two frontier solves that bound the
@@ -22,6 +23,10 @@ sweep.  Every figure is the median over the rounds, with the spread
 The answers must agree: at every point both find a design meeting the
 requirements, or neither does; where both do, the same cord count and rail
 lengths within 0.1 %.
+
+Then the 164-point envelope study on this machine's parallel engines
+(benchmarks/bench_envelope.py): one worker in this process, the process pool
+and a Dask LocalCluster on 1 and 2 workers.
 """
 
 from __future__ import annotations
@@ -68,7 +73,21 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--points", type=int, default=36)
+    ap.add_argument("--envelope-runs", type=int, default=5,
+                    help="rounds of the 164-point envelope study (0: skip it)")
+    ap.add_argument("--envelope-only", action="store_true",
+                    help="only the envelope study, not the mass sweep against the peer")
     args = ap.parse_args()
+    if not args.envelope_only:
+        mass_sweep(args)
+    if args.envelope_runs:
+        from bench_envelope import envelope  # noqa: E402 - this directory's
+
+        envelope(args.envelope_runs)
+
+
+def mass_sweep(args) -> None:
+    """The 36-point mass sweep of paper_min_rail against the scipy peer."""
     problem = catapult_opt.load_problem("paper_min_rail")
     masses = [float(m) for m in np.linspace(120.0, 190.0, args.points)]
     vary = {"uav.mass": masses}

@@ -25,6 +25,7 @@ stops with `ClusterError`, every finished point already in the CSV, and
 from __future__ import annotations
 
 import contextlib
+import logging
 import threading
 import time
 import uuid
@@ -143,7 +144,13 @@ def client_for(scheduler) -> Iterator[object]:
     try:
         yield client
     finally:
-        _quietly(client.close, timeout=ANSWER if client.status == "running" else 0.1)
+        if client.status == "running":
+            _quietly(client.close, timeout=ANSWER)
+        else:
+            # its reconnection, given up here, logs a traceback when it is cancelled
+            # (perhaps only as the process ends): the sweep has said what happened
+            logging.getLogger("distributed.client").setLevel(logging.CRITICAL + 1)
+            _quietly(client.close, timeout=0.1)
 
 
 def worker_threads(client) -> int:

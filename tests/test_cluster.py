@@ -56,29 +56,42 @@ def _stop(procs):
 
 
 class Cluster:
-    """A `dask scheduler` and ``n`` `dask worker` processes (no nanny) on 127.0.0.1."""
+    """A `dask scheduler` and ``n`` `dask worker` processes (no nanny), on 127.0.0.1 only.
+
+    Their HTTP servers too: with --no-dashboard Dask still serves its health
+    routes, on every interface unless told otherwise.
+    """
+
+    LOOPBACK = ["--host", "127.0.0.1", "--no-dashboard", "--dashboard-address", "127.0.0.1:0"]
 
     def __init__(self, tmp, n):
         self.log = open(tmp / "dask.log", "w")  # noqa: SIM115 - open while the cluster runs
+        self.workers, self.scheduler = [], None
+        try:
+            self._start(tmp, n)
+        except BaseException:
+            self.close()
+            raise
+
+    def _start(self, tmp, n):
         info = tmp / "scheduler.json"
         info.unlink(missing_ok=True)
-        self.scheduler = _start(["distributed.cli.dask_scheduler", "--host", "127.0.0.1",
-                                 "--port", "0", "--no-dashboard", "--scheduler-file",
-                                 str(info)], self.log)
+        self.scheduler = _start(["distributed.cli.dask_scheduler", *self.LOOPBACK, "--port", "0",
+                                 "--scheduler-file", str(info)], self.log)
         deadline = time.monotonic() + 60
         while not info.exists() and time.monotonic() < deadline:
+            assert self.scheduler.poll() is None, "the scheduler did not start"
             time.sleep(0.05)
         time.sleep(0.1)  # written, not necessarily flushed
         self.address = json.loads(info.read_text())["address"]
         assert self.address.startswith("tcp://127.0.0.1:")
-        self.workers = [_start(["distributed.cli.dask_worker", self.address, "--nthreads", "1",
-                                "--no-nanny", "--no-dashboard", "--host", "127.0.0.1"],
-                               self.log) for _ in range(n)]
+        self.workers = [_start(["distributed.cli.dask_worker", self.address, *self.LOOPBACK,
+                                "--nthreads", "1", "--no-nanny"], self.log) for _ in range(n)]
         with distributed.Client(self.address, timeout=30) as client:
             client.wait_for_workers(n, timeout=60)
 
     def close(self):
-        _stop([*self.workers, self.scheduler])
+        _stop([p for p in [*self.workers, self.scheduler] if p is not None])
         self.log.close()
 
 
@@ -178,7 +191,7 @@ def test_the_scheduler_going_away_ends_the_sweep_with_exit_1_and_resume_finishes
     assert proc.returncode == 1, err
     assert stopped < 5, stopped
     assert "lost the scheduler" in err and "continue with --resume" in err
-    assert "Traceback" not in err
+    assert "Traceback" not in err, err
     kept = _rows(out)
     points = [int(r["point"]) for r in kept]
     assert 3 <= len(points) < 60 and points == sorted(set(points))  # intact, each once
