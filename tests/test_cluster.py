@@ -3,7 +3,8 @@
 The cluster's table must equal the one-process table; a worker killed with
 kill -9 mid-sweep costs no finished point and writes none twice; the
 scheduler going away ends the sweep with exit 1 and a CSV that --resume
-finishes.  Every process is started by the test and stopped after it.
+finishes.  Every process is started by the test and stopped after it.  Last,
+the same kill -9 for a worker of the process pool of ``--workers``.
 """
 
 import csv
@@ -24,7 +25,6 @@ from catapult_opt.cluster import RUN_POINTS
 from catapult_opt.sweep_grid import axis, serpentine
 from catapult_opt.sweeps import PointSolver, runs_of
 
-distributed = pytest.importorskip("distributed")
 
 SPEEDS = "uav.stall_speed=22:26:{}"  # m/s, paper_max_mass: every point optimal
 #: the cluster's table against one process solving the same runs: the same
@@ -74,6 +74,7 @@ class Cluster:
             raise
 
     def _start(self, tmp, n):
+        distributed = pytest.importorskip("distributed")
         info = tmp / "scheduler.json"
         info.unlink(missing_ok=True)
         self.scheduler = _start(["distributed.cli.dask_scheduler", *self.LOOPBACK, "--port", "0",
@@ -202,3 +203,29 @@ def test_the_scheduler_going_away_ends_the_sweep_with_exit_1_and_resume_finishes
     after = out.read_text().splitlines()
     assert [int(r["point"]) for r in _rows(out)] == list(range(60))
     assert set(before[1:]) <= set(after)  # the kept rows, byte for byte
+
+
+def test_a_pool_worker_killed_mid_sweep_is_replaced_for_its_points_not_back(tmp_path):
+    """--workers: a process killed with kill -9 is replaced for the rest of its run."""
+    import multiprocessing
+
+    out = tmp_path / "pool.csv"
+    killed = []
+
+    def kill_once(row, done, total):
+        if done == 12 and not killed:
+            victim = multiprocessing.active_children()[0]
+            os.kill(victim.pid, signal.SIGKILL)
+            killed.append(victim)
+
+    table = catapult_opt.sweep("paper_max_mass", {"uav.stall_speed": "22:26:60"}, workers=2,
+                               csv_path=out, on_row=kill_once)
+    assert killed and killed[0].exitcode == -signal.SIGKILL
+    rows = _rows(out)
+    assert [int(r["point"]) for r in rows] == list(range(60))
+    assert sorted(table.solved) == list(range(60)) and table.ok
+    cold = [int(r["point"]) for r in rows if r["start"] == "cold"]
+    assert len(cold) == 3 and cold[:1] == [0] and 30 in cold, cold
+    restart = next(p for p in cold if p not in (0, 30))
+    assert restart % 30 > 0  # the replacement began where the killed process stopped
+    _assert_same_table(rows, one_process(60, sorted([0, 30, restart])), TOLERANCE)
