@@ -25,7 +25,6 @@ from catapult_opt.cluster import RUN_POINTS
 from catapult_opt.sweep_grid import axis, serpentine
 from catapult_opt.sweeps import PointSolver, runs_of
 
-
 SPEEDS = "uav.stall_speed=22:26:{}"  # m/s, paper_max_mass: every point optimal
 #: the cluster's table against one process solving the same runs: the same
 #: computation, so only the transport could differ
