@@ -110,7 +110,8 @@ def solve_run(run: Run) -> int:
                            f"{run.version}; install the same version on every worker")
     with _RUN_LOCK:
         rows, stop = Queue(run.key), Event(f"{run.key}-stop")
-        first = int(Variable(run.sent_name).get())  # > 0 when Dask runs the task again
+        # > 0 when Dask runs the task again; gone (a timeout) once the sweep has ended
+        first = int(Variable(run.sent_name).get(timeout=10 * ANSWER))
         solver = point_solver(run.document, run.source, run.task)
         solver.start_run()
         solved, looked = 0, time.monotonic()

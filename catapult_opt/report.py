@@ -177,7 +177,10 @@ def sweep_report(result) -> str:
     lines += ["", "Points: " + ", ".join(f"{k} {v}" for k, v in counts.items())
               + (f" ({result.resumed} read back from the CSV)" if result.resumed else ""),
               f"Time: {result.wall_time:.2f} s in this run with {result.settings.workers} "
-              f"worker(s); per point {sum(r['time'] for r in result.rows) / n:.3f} s, "
+              f"worker(s)"
+              + (f" of the Dask cluster at {result.settings.scheduler}"
+                 if result.settings.scheduler else "")
+              + f"; per point {sum(r['time'] for r in result.rows) / n:.3f} s, "
               f"{iterations / n:.1f} IPOPT iterations"]
     return "\n".join(lines)
 
