@@ -47,6 +47,9 @@ class Performance:
     headwind : float
         m/s along the launch (negative: tailwind); the release airspeed is
         ``release_speed + headwind``.
+    unrested : str or None
+        Why the trolley did not come to rest after the farthest point, if it
+        did not (`simulation.Trajectory.unrested`); not a failure.
     """
 
     release_time: float
@@ -63,6 +66,7 @@ class Performance:
     failure: str | None
     limits: dict
     headwind: float = 0.0
+    unrested: str | None = None
 
     @property
     def feasible(self) -> bool:
@@ -93,7 +97,8 @@ class Performance:
             "peak_acceleration_g": self.peak_acceleration_g,
             "farthest_position": self.farthest_position,
             "rail_length": self.rail_length,
-            "rest": {"time": self.rest_time, "position": self.rest_position},
+            "rest": {"time": self.rest_time, "position": self.rest_position,
+                     "not_reached": self.unrested},
             "stall_speed": self.stall_speed,
             "headwind": self.headwind,
             "required_release_speed": self.required_release_speed,
@@ -139,7 +144,7 @@ def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Perform
         farthest_position=farthest, rail_length=rail,
         rest_time=rest["t"] if rest else nan, rest_position=rest["x"] if rest else nan,
         energy=energy, stall_speed=stall, margins=margins, failure=trajectory.failure,
-        limits=limits, headwind=float(Params(p).headwind))
+        limits=limits, headwind=float(Params(p).headwind), unrested=trajectory.unrested)
 
 
 def simulator_for(problem: Problem) -> Simulator:

@@ -59,7 +59,8 @@ def simulation_report(problem: Problem, perf: Performance) -> str:
         f"  farthest point     x = {perf.farthest_position:.4f} m; "
         f"rail length needed {perf.rail_length:.4f} m",
         f"  rest               t_k = {_fmt(perf.rest_time, '.4f')} s at "
-        f"x = {_fmt(perf.rest_position, '.4f')} m",
+        f"x = {_fmt(perf.rest_position, '.4f')} m" if perf.unrested is None else
+        f"  rest               not reached: {perf.unrested}",
     ]
     if perf.energy is not None:
         e = perf.energy.to_dict()

@@ -10,12 +10,14 @@ exact up to the integrator's tolerance.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
-from .dynamics import FORCES, PARAMETERS, Dynamics, Params, start_position
+from .dynamics import FORCES, INDEX, PARAMETERS, Dynamics, Params, start_position
+from .limits import MAX_SWINGS
 from .phases import (
     BRAKING,
     INERTIAL_RUN,
@@ -47,7 +49,12 @@ class Trajectory:
     events : list of dict
         ``{"t", "x", "v", "kind", "phase"}`` for each event, in order.
     failure : str or None
-        Why the launch ended early, if it did.
+        Why the launch ended early, if it did (before the farthest point (3)).
+    unrested : str or None
+        Why the trolley did not come to rest after the farthest point, if it
+        did not: no friction to damp the oscillation, ``max_time`` or
+        `limits.MAX_SWINGS` reached.  Every requirement is fixed by then (see
+        `verify`), so this is not a failure of the launch.
     start_position : float
         x0 in m.
     gravity : float
@@ -69,6 +76,7 @@ class Trajectory:
     start_position: float = 0.0
     gravity: float = 9.81
     peak_aboard: float = float("nan")
+    unrested: str | None = None
 
     def event(self, kind: str) -> dict | None:
         """The first event of a kind (``"release"``, ``"farthest"``, ``"rest"``, ...)."""
@@ -77,6 +85,12 @@ class Trajectory:
 
 #: s; a Newton correction of an event time shorter than this is a Taylor step
 TAYLOR_STEP = 1e-7
+#: output steps per integrator call, at most; after an event the scan covers a little
+#: more than the same segment took last time, so that it does not integrate far into
+#: the next segment's stretch, where the mode's expression may diverge (the cords of a
+#: stiff oscillation pushing the wrong way)
+CHUNK = 50
+_FRICTION = INDEX["friction"]
 
 
 class Simulator:
@@ -97,12 +111,13 @@ class Simulator:
         self.settings = settings
         self.step, self.tolerance, self.max_time = (settings.step, settings.tolerance,
                                                     settings.max_time)
-        self.samples_per_chunk = 50
+        self.samples_per_chunk = CHUNK
         self._integrators: dict = {}
+        self._dae: dict = {}
 
-    def _integrator(self, segment: Segment) -> tuple[ca.Function, ca.Function]:
-        mode = segment.mode
-        if mode not in self._integrators:
+    def _problem(self, mode) -> tuple[dict, dict]:
+        """The time-scaled DAE of a mode and the CVODES options."""
+        if mode not in self._dae:
             y = ca.SX.sym("y", 2)
             p = ca.SX.sym("p", len(PARAMETERS))
             duration = ca.SX.sym("duration")
@@ -116,11 +131,24 @@ class Simulator:
                     "nonlinear_solver_iteration": "functional",
                     "max_num_steps": 20000, "disable_internal_warnings": True,
                     "show_eval_warnings": False}
-            grid = np.linspace(0, 1, self.samples_per_chunk + 1)[1:]
+            self._dae[mode] = (dae, opts)
+        return self._dae[mode]
+
+    def _integrator(self, segment: Segment, samples: int | None = None
+                    ) -> tuple[ca.Function, ca.Function]:
+        """The mode's integrators: a scan over ``samples`` output steps, and one step."""
+        samples = samples or self.samples_per_chunk
+        key = (segment.mode, samples)
+        if key not in self._integrators:
+            dae, opts = self._problem(segment.mode)
+            grid = np.linspace(0, 1, samples + 1)[1:]
             scan = ca.integrator("scan", "cvodes", dae, 0.0, grid, opts)
-            one = ca.integrator("one", "cvodes", dae, 0.0, 1.0, opts)
-            self._integrators[mode] = (scan, one)
-        return self._integrators[mode]
+            if samples == self.samples_per_chunk:
+                one = ca.integrator("one", "cvodes", dae, 0.0, 1.0, opts)
+            else:  # one one-step integrator per mode, kept with the longest scan
+                one = self._integrator(segment)[1]
+            self._integrators[key] = (scan, one)
+        return self._integrators[key]
 
     @staticmethod
     def _indicator(event: tuple[str, float], y: np.ndarray, direction: int) -> np.ndarray:
@@ -176,20 +204,23 @@ class Simulator:
                 break
         return h, y, np.asarray(out["qf"]).ravel()
 
-    def _scan(self, segment, y, w, p: _Parameters) -> tuple[np.ndarray, np.ndarray]:
+    def _scan(self, segment, y, w, p: _Parameters, samples: int | None = None
+              ) -> tuple[np.ndarray, np.ndarray]:
         """States and work on the output grid ahead of ``y``, starting with ``y`` itself.
 
-        Past an event a mode's expression no longer describes the machine and
-        may diverge (a cubic cord force pushing the wrong way); if CVODES
-        gives up on a whole chunk, the chunk is covered one step at a time.
+        ``samples`` output steps (default `CHUNK`).  Past
+        an event a mode's expression no longer describes the machine and may
+        diverge (a cubic cord force pushing the wrong way); if CVODES gives up
+        on a whole chunk, the chunk is covered one step at a time.
         """
-        scan, one = self._integrator(segment)
+        samples = samples or self.samples_per_chunk
+        scan, one = self._integrator(segment, samples)
         try:
-            out = scan(x0=y, p=p.over(self.step * self.samples_per_chunk))
+            out = scan(x0=y, p=p.over(self.step * samples))
             ys, qs = np.asarray(out["xf"]), np.asarray(out["qf"])
         except RuntimeError:
             ys, qs = [y], [np.zeros(len(FORCES))]
-            for _ in range(self.samples_per_chunk):
+            for _ in range(samples):
                 try:
                     out = one(x0=ys[-1], p=p.over(self.step))
                 except RuntimeError:
@@ -227,10 +258,17 @@ class Simulator:
             samples.add(t, y, w, LAUNCH)
             segment = None
             failure = "the cords cannot overcome friction and gravity at the start"
+        # output steps each mode's last stretch took: the next stretch in that mode takes
+        # about as many (an oscillation's swings shrink slowly)
+        lengths: dict = {}
+        run_length = swings = 0
+        unrested = None
         while segment is not None:
+            if run_length == 0:
+                chunk = _chunk_after(lengths[segment]) if segment in lengths else CHUNK
             samples.add(t, y, w, segment)
             ev = segment.events(release_position)
-            grid_y, grid_w = self._scan(segment, y, w, args)
+            grid_y, grid_w = self._scan(segment, y, w, args, chunk)
             if grid_y.shape[1] == 1:
                 failure = (f"the integration fails at t = {t:.4f} s, x = {y[0]:.4f} m "
                            f"(CVODES cannot take a step in the {segment.phase})")
@@ -241,8 +279,10 @@ class Simulator:
             k = min(c for c, _ in fired) if fired else grid_y.shape[1] - 1
             samples.extend(t + self.step * np.arange(1, k + 1), grid_y[:, 1:k + 1],
                            grid_w[:, 1:k + 1], segment)
+            run_length += k
             if not fired:
                 t, y, w = samples.pop()
+                chunk = _chunk_after(run_length)
             if t > self.max_time:
                 failure = (f"the trolley has not come to rest after {self.max_time:g} s"
                            if not segment.mode.aboard else
@@ -261,13 +301,30 @@ class Simulator:
             if kind == "v":
                 y = np.array([y[0], 0.0])
             samples.add(t, y, w, segment)
+            lengths[segment], run_length = run_length + 1, 0
             phase = segment.phase
             segment, labels, failure = self._next(segment, kind, y, p)
             events += [{"t": t, "x": float(y[0]), "v": float(y[1]), "kind": label,
                         "phase": phase} for label in labels]
             if until in labels:
                 break
+            swings += "turning point" in labels
+            if segment is not None and "farthest" in labels and args.values[_FRICTION] == 0:
+                unrested = ("with friction 0 nothing damps the oscillation after release "
+                            "(the brake, too, acts through the friction coefficient): the "
+                            "trolley never comes to rest, and the simulation ends at the "
+                            "farthest point (3)")
+                break
+            if swings >= MAX_SWINGS:
+                unrested = (f"not at rest after {swings} turning points ({t:.2f} s); the "
+                            f"simulation stops there (at most {MAX_SWINGS})")
+                break
+        if failure is not None and any(e["kind"] == "farthest" for e in events):
+            # past point (3) every requirement is fixed: the oscillation to rest is extra
+            failure, unrested = None, failure.replace("the trolley has not come to rest",
+                                                      "not at rest")
         trajectory, runs = samples.trajectory(self.dynamics, args, events, failure, x0)
+        trajectory.unrested = unrested
         trajectory.peak_aboard = self._peak_aboard(trajectory, runs, samples.run_segments, args)
         return trajectory
 
@@ -330,6 +387,11 @@ class Simulator:
         if abs(drive) <= hold:  # static friction holds the trolley
             return None, [label, "rest"], None
         return after_turning_point(float(y[0]), 1 if drive > 0 else -1), [label], None
+
+
+def _chunk_after(steps: int) -> int:
+    """Output steps of the next scan after a stretch of ``steps``: a fifth more, and one."""
+    return min(CHUNK, math.ceil(1.2 * steps) + 1)
 
 
 def _hermite_root(g0: float, d0: float, g1: float, d1: float, span: float) -> float:

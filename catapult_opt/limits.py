@@ -1,0 +1,44 @@
+"""The largest inputs catapult_opt accepts, each chosen from what it costs.
+
+Every size a user can set is bounded here, once: the schema's ranges, the
+problem-file reader, the sweep grid and the command line read these
+numbers, and docs/limits.md states them with the times measured on a
+2-core virtual machine.  An input beyond a limit is refused before any
+work, with the limit named.
+"""
+
+from __future__ import annotations
+
+# -- problem files -------------------------------------------------------------------
+#: bytes of a problem file; the shipped ones are under 2 kB, a cord table of a thousand
+#: points about 30 kB; parsing 1 MB of YAML takes about 3 s here
+MAX_FILE_BYTES = 1_000_000
+#: nesting depth of mappings and lists; a problem file needs 6 (cords.curve.loading.points)
+MAX_DEPTH = 32
+#: values in a file with every alias expanded; a YAML alias bomb expands exponentially
+MAX_NODES = 200_000
+#: digits of an integer in a file; a float has 17 significant digits and a range to 1e308
+MAX_INTEGER_DIGITS = 30
+#: characters of a bad value quoted back in a message
+EXCERPT = 60
+
+# -- hardware --------------------------------------------------------------------------
+#: cords.count, also as a design variable's bound: 1000 cords simulate to rest in about
+#: 4 s and a search that walks every count between 1 and 1000 takes about 3 s
+MAX_CORDS = 1000
+#: turning points of the oscillation after the farthest point before the simulation
+#: stops without rest (1000 cords of the paper's example come to rest after 736)
+MAX_SWINGS = 2000
+
+# -- the NLP ---------------------------------------------------------------------------
+#: RK4 steps of the finest shooting grid the refinements can reach, sum(intervals) x
+#: substeps x 2^refinements: build and solve cost about 8 ms per step, and every level of
+#: the refinement ladder is built on the way (40 + 80 + ... + 1280 steps: about 20 s)
+MAX_RK4_STEPS = 1280
+
+# -- sweeps ----------------------------------------------------------------------------
+#: points of a sweep grid (the full factorial): each is checked before the first solve
+#: (about 1 ms a point) and solved in 10-50 ms; 20000 points run for 5-20 minutes
+MAX_SWEEP_POINTS = 20_000
+#: processes of a sweep (--workers, sweep.workers)
+MAX_WORKERS = 256
