@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from .errors import ProblemError, UsageError
+from .limits import MAX_WORKERS
 from .problem import load_problem, resolve
 
 
@@ -134,8 +135,8 @@ def cmd_sweep(args) -> int:
 
     if args.resume and not args.csv:
         raise UsageError("--resume needs --csv OUT, the CSV of the sweep to continue")
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers {args.workers}: expected an integer >= 1")
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+        raise UsageError(f"--workers {args.workers}: expected an integer in [1, {MAX_WORKERS}]")
     try:
         axes = [parse_vary(text) for text in args.vary] if args.vary else None
     except GridError as err:

@@ -26,3 +26,51 @@ class SweepError(ValueError):
 
 class UsageError(Exception):
     """Bad command-line input."""
+
+
+def excerpt(value, limit: int = 60) -> str:
+    """``repr(value)`` cut to about ``limit`` characters, never building the whole repr.
+
+    A bad value is quoted back in a message; a 10 MB list, or a structure of
+    shared aliases whose repr would be exponentially long, is quoted by its
+    first few items only.
+    """
+    out: list[str] = []
+    room = [limit]
+
+    def put(text: str) -> bool:
+        if room[0] <= 0:
+            return False
+        out.append(text[:room[0]])
+        room[0] -= len(text)
+        return room[0] > 0
+
+    def walk(v, depth: int, active: set) -> bool:
+        if isinstance(v, (list, tuple, dict, set, frozenset)):
+            if id(v) in active or depth > 8:
+                return put("...")
+            brackets = "[]" if isinstance(v, list) else "()" if isinstance(v, tuple) else "{}"
+            if not put(brackets[0]):
+                return False
+            items = v.items() if isinstance(v, dict) else v
+            for i, item in enumerate(items):
+                if i and not put(", "):
+                    return False
+                if isinstance(v, dict):
+                    key, val = item
+                    if not (walk(key, depth + 1, active | {id(v)}) and put(": ")):
+                        return False
+                    item = val
+                if not walk(item, depth + 1, active | {id(v)}):
+                    return False
+            return put(brackets[1])
+        if isinstance(v, str):
+            return put(repr(v[:limit + 1]) if len(v) <= limit else repr(v[:limit]) + "...")
+        if isinstance(v, int) and not isinstance(v, bool) and v.bit_length() > 4 * limit:
+            digits = len(str(abs(v))) if v.bit_length() < 13000 else None  # < 4300 digits
+            return put(f"<an integer of {digits} digits>" if digits else "<a huge integer>")
+        return put(repr(v))
+
+    complete = walk(value, 0, set())
+    text = "".join(out)
+    return text if complete else text[:limit] + "..."

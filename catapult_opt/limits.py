@@ -17,8 +17,9 @@ MAX_FILE_BYTES = 1_000_000
 MAX_DEPTH = 32
 #: values in a file with every alias expanded; a YAML alias bomb expands exponentially
 MAX_NODES = 200_000
-#: digits of an integer in a file; a float has 17 significant digits and a range to 1e308
-MAX_INTEGER_DIGITS = 30
+#: digits of an integer in a file (Python converts at most 4300); the schema refuses any
+#: number beyond its key's range, naming the key
+MAX_INTEGER_DIGITS = 1000
 #: characters of a bad value quoted back in a message
 EXCERPT = 60
 

@@ -13,14 +13,15 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from . import cords as cord_data
 from .atmosphere import isa_density
 from .dynamics import CORRECTIONS, corrections_of, fidelity_name
-from .errors import GridError, ProblemError
+from .errors import GridError, ProblemError, excerpt
 from .hardware import Catapult, CordSet, Environment, Launcher, Requirements, Uav
-from .schema import SCHEMA, Section, _did_you_mean, leaf_spec
+from .limits import MAX_RK4_STEPS
+from .reader import read_problem_document
+from .schema import SCHEMA, Number, Section, _did_you_mean, leaf_spec
 from .settings import (
     TRANSCRIBED_PHASES,
     IpoptSettings,
@@ -144,6 +145,9 @@ def resolve(name_or_path: str | Path) -> Path:
     path = Path(name_or_path)
     if path.is_file():  # a directory of the same name (a plots folder) is not a problem file
         return path
+    if path.exists() and not path.is_dir():
+        raise ProblemError(str(name_or_path), ["not a regular file (a device, a pipe or a "
+                                               "socket); expected a problem file"])
     name = path.name[:-5] if path.name.endswith(".yaml") else path.name
     shipped = resources.files("catapult_opt.problems").joinpath(f"{name}.yaml")
     if shipped.is_file():
@@ -157,17 +161,7 @@ def resolve(name_or_path: str | Path) -> Path:
 def load_problem(name_or_path: str | Path) -> Problem:
     """Read and validate a problem file (a path, or the name of a shipped problem)."""
     path = resolve(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ProblemError(str(path), [f"cannot read the file: {err.strerror}"]) from None
-    try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        what = getattr(err, "problem", None) or str(err)
-        raise ProblemError(str(path), [f"{where}YAML syntax error: {what}"]) from None
+    document = read_problem_document(path)
     if document is None:
         raise ProblemError(str(path), ["the file is empty; expected a problem (see the "
                                        "README's problem-file reference)"])
@@ -186,6 +180,12 @@ def from_dict(document, source: str = "<dict>") -> Problem:
     return problem
 
 
+def _name(key) -> str:
+    """A key as a message names it: itself, or an excerpt of a very long one."""
+    text = str(key) if isinstance(key, (str, int, float, bool)) or key is None else ""
+    return text if text and len(text) <= 60 else excerpt(key)
+
+
 def _validate(node, section: Section, prefix: str, errors: list[str]) -> dict:
     """Check ``node`` against ``section``; return it with defaults filled in."""
     where = prefix.rstrip(".") or "the file"
@@ -194,13 +194,13 @@ def _validate(node, section: Section, prefix: str, errors: list[str]) -> dict:
             return None  # an optional section that is absent
         node = {}
     if not isinstance(node, dict):
-        errors.append(f"{where}: expected a mapping of keys, got {node!r}")
+        errors.append(f"{where}: expected a mapping of keys, got {excerpt(node)}")
         return {}
     out = {}
     for key in node:
         if key not in section.keys:
             hint = _did_you_mean(str(key), section.keys)
-            errors.append(f"{prefix}{key}: unknown key{hint} "
+            errors.append(f"{prefix}{_name(key)}: unknown key{hint} "
                           f"(known here: {', '.join(section.keys)})")
     for key, spec in section.keys.items():
         path = f"{prefix}{key}"
@@ -217,7 +217,7 @@ def _validate(node, section: Section, prefix: str, errors: list[str]) -> dict:
             continue
         message = spec.check(node[key])
         if message:
-            errors.append(f"{path} = {node[key]!r}: {message}")
+            errors.append(f"{path} = {excerpt(node[key])}: {message}")
         out[key] = node[key]
     return out
 
@@ -232,14 +232,16 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
     if model is not None:
         strain_limit = model.max_elongation / model.reference_length
         if cords["stretch"] > strain_limit + 1e-12:
-            errors.append(f"cords.stretch = {cords['stretch']!r}: beyond the cord data, "
+            errors.append(f"cords.stretch = {excerpt(cords['stretch'])}: beyond the cord data, "
                           f"which end at {strain_limit:g} of the free length "
                           f"({model.max_elongation:g} m on the {model.reference_length:g} m "
                           "cord measured)")
     if cords["stretch"] > cords["max_stretch"]:
-        errors.append(f"cords.stretch = {cords['stretch']!r}: beyond the cord maker's limit "
-                      f"cords.max_stretch = {cords['max_stretch']!r}")
+        errors.append(f"cords.stretch = {excerpt(cords['stretch'])}: beyond the cord maker's limit "
+                      f"cords.max_stretch = {excerpt(cords['max_stretch'])}")
     fidelity = _fidelity(v, model, errors)
+    if model is not None:
+        _cords_pull(model, fidelity, errors)
     optimisation = _optimisation(v, errors) if v["optimise"] is not None else None
     sweep = _sweep(v["sweep"], errors) if v["sweep"] is not None else None
     if errors:
@@ -284,13 +286,13 @@ def _fidelity(v: dict, model, errors: list[str]) -> str:
     if v["fidelity"] == "paper":
         for key, value in switches.items():
             if value is not None:
-                errors.append(f"corrections.{key} = {value!r}: corrections apply to "
+                errors.append(f"corrections.{key} = {excerpt(value)}: corrections apply to "
                               "fidelity full only; set fidelity: full")
         for path, correction in FULL_ONLY.items():
             group, key = path.split(".")
             value = v[group][key]
             if value is not None and value != leaf_spec(path).default:
-                errors.append(f"{path} = {value!r}: used only by fidelity full (correction "
+                errors.append(f"{path} = {excerpt(value)}: used only by fidelity full (correction "
                               f"{correction}); set fidelity: full, or remove it")
         return "paper"
     on = [c for c in CORRECTIONS if switches.get(c) is not False]
@@ -301,21 +303,39 @@ def _fidelity(v: dict, model, errors: list[str]) -> str:
             errors.append(f"catapult.{pulley}_radius: missing; expected a number > 0 (m), "
                           f"the radius that turns catapult.{pulley}_inertia into a mass")
     if cords["pre_stretch"] >= cords["stretch"]:
-        errors.append(f"cords.pre_stretch = {cords['pre_stretch']!r}: must be below "
-                      f"cords.stretch = {cords['stretch']!r} (the cords must still "
+        errors.append(f"cords.pre_stretch = {excerpt(cords['pre_stretch'])}: must be below "
+                      f"cords.stretch = {excerpt(cords['stretch'])} (the cords must still "
                       "contract during the power stroke)")
     if env["altitude"] is not None and env["air_density"] is not None:
-        errors.append(f"environment.altitude = {env['altitude']!r}: give either altitude "
+        errors.append(f"environment.altitude = {excerpt(env['altitude'])}: give either altitude "
                       "(ISA density) or air_density, not both")
-    if model is not None:
-        # the cords can only pull: their curves must not go negative where used
-        e = np.linspace(0.0, 1.5 * model.max_elongation, 301)[1:]
-        for branch in ("loading", "unloading"):
-            if np.any(getattr(model, branch).force(e) < 0):
-                errors.append(f"cords.curve.{branch}: the cord force goes negative below "
-                              f"1.5 x the data's last elongation ({model.max_elongation:g} "
-                              "m); a cord cannot push")
     return fidelity
+
+
+def _cords_pull(model, fidelity: str, errors: list[str]) -> None:
+    """The cords can only pull: their curves must not change sign where they are used.
+
+    Up to 1.5 x the data's last elongation each curve must be >= 0; without the
+    mirror correction (the paper's model, too) the printed polynomial is also
+    evaluated at the negative elongation -x1 for x < 0, where it must be <= 0.
+    """
+    e = np.linspace(0.0, 1.5 * model.max_elongation, 301)[1:]
+    on = corrections_of(fidelity)
+    # for x < 0 the branch is the loading one, or either under the hysteresis correction
+    negative = () if "mirror" in on else ("loading", "unloading") if "hysteresis" in on \
+        else ("loading",)
+    for branch in ("loading", "unloading"):
+        curve = getattr(model, branch)
+        if np.any(curve.force(e) < 0):
+            errors.append(f"cords.curve.{branch}: the cord force goes negative below "
+                          f"1.5 x the data's last elongation ({model.max_elongation:g} "
+                          "m); a cord cannot push")
+        elif branch in negative and np.any(curve.force(-e) > 0):
+            errors.append(f"cords.curve.{branch}: past position (1) the paper's polynomial "
+                          "(evaluated at -x1, its x^2 term keeping its sign) turns positive "
+                          f"within 1.5 x the data's last elongation ({model.max_elongation:g}"
+                          " m), so the cords would push; use fidelity full with "
+                          "corrections.mirror, or another curve")
 
 
 def _air_density(env: dict, fidelity: str) -> float:
@@ -331,12 +351,12 @@ def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
     variables = {}
     spec_vars = o["variables"] if o["variables"] is not None else {}
     if not isinstance(spec_vars, dict) or not spec_vars:
-        errors.append(f"optimise.variables = {spec_vars!r}: expected at least one design "
+        errors.append(f"optimise.variables = {excerpt(spec_vars)}: expected at least one design "
                       f"variable, as <path>: {{min: .., max: ..}} with paths "
                       f"{', '.join(DESIGN_VARIABLES)}")
         spec_vars = {}
     for path, bounds in spec_vars.items():
-        where = f"optimise.variables.{path}"
+        where = f"optimise.variables.{_name(path)}"
         variable = DESIGN_VARIABLES.get(path)
         if variable is None:
             hint = _did_you_mean(str(path), DESIGN_VARIABLES)
@@ -344,33 +364,42 @@ def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
                           f"(design variables: {', '.join(DESIGN_VARIABLES)})")
             continue
         if not isinstance(bounds, dict) or set(bounds) != {"min", "max"}:
-            errors.append(f"{where} = {bounds!r}: expected {{min: .., max: ..}}")
+            errors.append(f"{where} = {excerpt(bounds)}: expected {{min: .., max: ..}}")
             continue
         bad = False
         for side in ("min", "max"):
             message = variable.check_bound(bounds[side])
             if message:
-                errors.append(f"{where}.{side} = {bounds[side]!r}: {message}")
+                errors.append(f"{where}.{side} = {excerpt(bounds[side])}: {message}")
                 bad = True
         if bad:
             continue
         lo, hi = bounds["min"], bounds["max"]
         if lo > hi:
-            errors.append(f"{where}: min = {lo!r} is above max = {hi!r}")
+            errors.append(f"{where}: min = {excerpt(lo)} is above max = {excerpt(hi)}")
             continue
         group, key = path.split(".")
         given = v[group][key]
         if not lo <= given <= hi:
-            errors.append(f"{where}: the bounds [{lo!r}, {hi!r}] exclude the value given, "
-                          f"{path} = {given!r} ({variable.unit})")
+            errors.append(f"{where}: the bounds [{excerpt(lo)}, {excerpt(hi)}] exclude the "
+                          f"value given, {path} = {excerpt(given)} ({variable.unit})")
         if variable.check is not None:
             errors += variable.check(lo, hi, v)
         variables[path] = (float(lo), float(hi))
     objective = OBJECTIVES.get(o["objective"])
     if objective is not None and objective.needs and objective.needs not in spec_vars:
-        errors.append(f"optimise.objective = {o['objective']!r}: {objective.needs} is not "
+        errors.append(f"optimise.objective = {excerpt(o['objective'])}: {objective.needs} is not "
                       "among optimise.variables, so there is nothing to optimise")
     intervals = _intervals(o["intervals"], errors)
+    if intervals is not None:
+        finest = sum(intervals) * o["substeps"] * 2 ** o["refinements"]
+        if finest > MAX_RK4_STEPS:
+            errors.append(f"optimise.intervals = {list(intervals)}, substeps = "
+                          f"{o['substeps']}, refinements = {o['refinements']}: the finest "
+                          f"shooting grid the refinements can reach has {finest} RK4 steps "
+                          f"(intervals x substeps x 2^refinements), more than the "
+                          f"{MAX_RK4_STEPS} allowed (each costs about 8 ms to build and "
+                          "solve); give fewer intervals, substeps or refinements")
     if errors or intervals is None:
         return None
     search = SearchSettings(verify_tolerance=o["verify_tolerance"],
@@ -382,17 +411,22 @@ def _optimisation(v: dict, errors: list[str]) -> OptimisationSettings | None:
 
 def _sweep(section: dict, errors: list[str]) -> SweepSection | None:
     """The ``sweep`` section: its axes must name numeric keys and valid values."""
-    from .sweep_grid import axis
+    from .sweep_grid import axis, check_size
 
     vary = section["vary"]
     if not isinstance(vary, dict) or not vary:
-        errors.append(f"sweep.vary = {vary!r}: expected a mapping of path -> START:STOP:COUNT "
-                      "or a list of values, e.g. uav.mass: '120:190:36'")
+        errors.append(f"sweep.vary = {excerpt(vary)}: expected a mapping of path -> "
+                      "START:STOP:COUNT or a list of values, e.g. uav.mass: '120:190:36'")
         return None
     axes = []
     for path, spec in vary.items():
         try:
             axes.append(axis(str(path), spec))
+        except GridError as err:
+            errors.append(f"sweep.vary.{err}")
+    if len(axes) == len(vary):
+        try:
+            check_size(axes)
         except GridError as err:
             errors.append(f"sweep.vary.{err}")
     plot = {k: v for k, v in (section["plot"] or {}).items() if v is not None}
@@ -404,17 +438,39 @@ def _intervals(spec, errors: list[str]) -> tuple[int, int, int] | None:
     defaults = dict(zip(phases, ShootingGrid().intervals))
     spec = {} if spec is None else spec
     if not isinstance(spec, dict):
-        errors.append(f"optimise.intervals = {spec!r}: expected a mapping of "
+        errors.append(f"optimise.intervals = {excerpt(spec)}: expected a mapping of "
                       f"{', '.join(phases)} to integers >= 2")
         return None
     for key, value in spec.items():
         if key not in phases:
-            errors.append(f"optimise.intervals.{key}: unknown phase"
+            errors.append(f"optimise.intervals.{_name(key)}: unknown phase"
                           f"{_did_you_mean(str(key), phases)} (phases: {', '.join(phases)})")
         elif isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= 2000:
-            errors.append(f"optimise.intervals.{key} = {value!r}: expected an integer in "
+            errors.append(f"optimise.intervals.{key} = {excerpt(value)}: expected an integer in "
                           "[2, 2000]")
     return tuple(int(spec.get(k, defaults[k])) for k in phases)  # type: ignore
+
+
+#: the numbers of a user's cord curve, checked as the schema checks a key
+_CURVE_NUMBERS = {
+    "reference_length": Number("m", "free length of the measured cord", low=0.0, low_open=True,
+                               high=1e3),
+    "max_elongation": Number("m", "largest elongation the coefficients describe", low=0.0,
+                             low_open=True, high=1e3),
+    "elongation": Number("m", "elongation of a data point", low=0.0, high=1e3),
+    "force": Number("N", "force of a data point", low=-1e8, high=1e8),
+    "a1": Number("N/m", "", low=-1e9, high=1e9),
+    "a2": Number("N/m^2", "", low=-1e9, high=1e9),
+    "a3": Number("N/m^3", "", low=-1e9, high=1e9),
+}
+
+
+def _curve_number(name: str, value, path: str, errors: list[str]) -> bool:
+    """Check one number of a cord curve; False (and an error naming it) if it is bad."""
+    message = _CURVE_NUMBERS[name].check(value)
+    if message:
+        errors.append(f"{path} = {excerpt(value)}: {message}")
+    return message is None
 
 
 def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:
@@ -423,18 +479,21 @@ def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:
         if spec in cord_data.SHIPPED_CURVES:
             return cord_data.shipped_cord(spec)
         hint = _did_you_mean(spec, cord_data.SHIPPED_CURVES)
-        errors.append(f"cords.curve = {spec!r}: no shipped cord of that name{hint} "
+        errors.append(f"cords.curve = {excerpt(spec)}: no shipped cord of that name{hint} "
                       f"(shipped: {', '.join(cord_data.SHIPPED_CURVES)})")
         return None
     form = "a shipped name or {loading, unloading, reference_length[, max_elongation]}"
     if not isinstance(spec, dict) or set(spec) - {"loading", "unloading", "reference_length",
                                                     "max_elongation"}:
-        errors.append(f"cords.curve = {spec!r}: expected {form}")
+        errors.append(f"cords.curve = {excerpt(spec)}: expected {form}")
         return None
     reference = spec.get("reference_length")
-    if not isinstance(reference, (int, float)) or isinstance(reference, bool) or reference <= 0:
-        errors.append(f"cords.curve.reference_length = {reference!r}: expected the free length "
-                      "in m (> 0) of the cord the curves were measured on")
+    if reference is None:
+        errors.append("cords.curve.reference_length: missing; expected the free length in m "
+                      "(> 0) of the cord the curves were measured on")
+        return None
+    if not _curve_number("reference_length", reference, "cords.curve.reference_length",
+                         errors):
         return None
     curves, top = {}, []
     for branch in ("loading", "unloading"):
@@ -445,13 +504,16 @@ def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:
                 top.append(max(p[0] for p in curve.points))
     if len(curves) < 2:
         return None
-    if not top:
-        limit = spec.get("max_elongation")
-        if not isinstance(limit, (int, float)) or isinstance(limit, bool) or limit <= 0:
-            errors.append(f"cords.curve.max_elongation = {limit!r}: expected the largest "
-                          "elongation in m (> 0) the coefficients describe")
+    limit = spec.get("max_elongation")
+    if not top or limit is not None:
+        where = "cords.curve.max_elongation"
+        if limit is None:
+            errors.append(f"{where}: missing; expected the largest elongation in m (> 0) the "
+                          "coefficients describe")
             return None
-        top = [limit]
+        if not _curve_number("max_elongation", limit, where, errors):
+            return None
+        top.append(limit)
     return cord_data.CordModel("user cord", curves["loading"], curves["unloading"],
                                float(reference), float(min(top)))
 
@@ -459,22 +521,34 @@ def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:
 def _cord_curve(spec, path: str, errors: list[str]) -> cord_data.CordCurve | None:
     if isinstance(spec, dict) and set(spec) == {"points"}:
         points = spec["points"]
-        ok = (isinstance(points, list) and len(points) >= 3 and all(
-            isinstance(p, list) and len(p) == 2 and all(
-                isinstance(c, (int, float)) and not isinstance(c, bool) for c in p)
-            for p in points))
-        if ok:
-            return cord_data.CordCurve.fit(points)
-        errors.append(f"{path}.points: expected at least 3 pairs [elongation m, force N]")
-        return None
+        if not (isinstance(points, list) and len(points) >= 3 and all(
+                isinstance(p, list) and len(p) == 2 for p in points)):
+            errors.append(f"{path}.points = {excerpt(points)}: expected at least 3 pairs "
+                          "[elongation m, force N]")
+            return None
+        ok = True
+        for i, (elongation, force) in enumerate(points):
+            ok = (_curve_number("elongation", elongation, f"{path}.points[{i}][0]", errors)
+                  & _curve_number("force", force, f"{path}.points[{i}][1]", errors)) and ok
+            if not ok and len(errors) > 20:
+                break
+        if not ok:
+            return None
+        if len({float(e) for e, _ in points}) < 3:
+            errors.append(f"{path}.points: expected at least 3 different elongations, to fit "
+                          "a1 x + a2 x^2 + a3 x^3")
+            return None
+        return cord_data.CordCurve.fit(points)
     if isinstance(spec, dict) and set(spec) == {"coefficients"}:
         c = spec["coefficients"]
-        if isinstance(c, dict) and set(c) == {"a1", "a2", "a3"} and all(
-                isinstance(c[k], (int, float)) and not isinstance(c[k], bool) for k in c):
-            return cord_data.CordCurve(float(c["a1"]), float(c["a2"]), float(c["a3"]))
-        errors.append(f"{path}.coefficients = {c!r}: expected {{a1: N/m, a2: N/m^2, "
+        if isinstance(c, dict) and set(c) == {"a1", "a2", "a3"}:
+            ok = all([_curve_number(k, c[k], f"{path}.coefficients.{k}", errors)
+                      for k in ("a1", "a2", "a3")])
+            return cord_data.CordCurve(float(c["a1"]), float(c["a2"]), float(c["a3"])) \
+                if ok else None
+        errors.append(f"{path}.coefficients = {excerpt(c)}: expected {{a1: N/m, a2: N/m^2, "
                       "a3: N/m^3}}")
         return None
-    errors.append(f"{path} = {spec!r}: expected {{points: [[m, N], ...]}} or "
+    errors.append(f"{path} = {excerpt(spec)}: expected {{points: [[m, N], ...]}} or "
                   "{coefficients: {a1, a2, a3}}")
     return None

@@ -10,6 +10,7 @@ import difflib
 import math
 from dataclasses import dataclass, field
 
+from .limits import MAX_CORDS, MAX_WORKERS
 from .settings import (
     TRANSCRIBED_PHASES,
     IpoptSettings,
@@ -53,8 +54,13 @@ class Number:
         expected = self.describe_range() + (f" ({self.unit})" if self.unit != "-" else "")
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             if isinstance(value, str) and _reads_as_number(value):
-                return (f"expected {expected}; YAML read {value} as text (write it with a "
-                        f"decimal point, e.g. {float(value):.1e})")
+                if "e" not in value.lower():
+                    return f"expected {expected}; YAML read {value} as text (remove the quotes)"
+                return (f"expected {expected}; YAML read {value} as text: a number with an "
+                        "exponent needs a decimal point and a sign after the e, e.g. "
+                        f"{float(value):.1e}")
+            return f"expected {expected}"
+        if isinstance(value, int) and abs(value) > 1e300:  # beyond a float: no conversion
             return f"expected {expected}"
         if not math.isfinite(value):
             return f"expected a finite number: {expected}"
@@ -150,6 +156,8 @@ class Section:
 
 def _reads_as_number(text: str) -> bool:
     """Whether text that YAML left a string (such as ``1e-3``) is a number to Python."""
+    if len(text) > 40:
+        return False
     try:
         return math.isfinite(float(text))
     except ValueError:
@@ -157,6 +165,8 @@ def _reads_as_number(text: str) -> bool:
 
 
 def _did_you_mean(word: str, options) -> str:
+    if len(word) > 100:  # no key or name is that long: nothing to suggest
+        return ""
     close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
     return f"; did you mean {close[0]!r}?" if close else ""
 
@@ -185,24 +195,24 @@ SCHEMA = Section("A problem file.", {
                            "is given."),
     }, required=False),
     "uav": Section("The aircraft.", {
-        "mass": Number("kg", "Launch mass m_UAV.", **POSITIVE),
-        "thrust": Number("N", "Propeller thrust T during the launch run.", low=0.0),
+        "mass": Number("kg", "Launch mass m_UAV.", **POSITIVE, high=1e4),
+        "thrust": Number("N", "Propeller thrust T during the launch run.", low=0.0, high=1e6),
         "drag_coefficient": Number("-", "Drag coefficient C_x on the reference area.",
                                    low=0.0, high=5.0),
         "lift_coefficient": Number("-", "Lift coefficient C_z on the trolley.",
                                    low=-2.0, high=5.0),
-        "reference_area": Number("m^2", "Wing (reference) area A.", **POSITIVE),
+        "reference_area": Number("m^2", "Wing (reference) area A.", **POSITIVE, high=1e3),
         "stall_speed": Number("m/s", "Stall speed v_stall; give it or max_lift_coefficient.",
-                              **POSITIVE, required=False),
+                              **POSITIVE, high=300.0, required=False),
         "max_lift_coefficient": Number("-", "C_L,max for v_stall = sqrt(2 m g / (rho A C_L,max)),"
                                        " used when stall_speed is not given.",
                                        **POSITIVE, high=5.0, required=False),
         "thrust_zero_speed": Number("m/s", "v_S, the speed at which the thrust has fallen to "
                                     "zero, eq. (20) (fidelity full); constant thrust if "
-                                    "absent.", **POSITIVE, required=False),
+                                    "absent.", **POSITIVE, high=1e3, required=False),
     }),
     "catapult": Section("Rail, trolley, rope and brake.", {
-        "trolley_mass": Number("kg", "Launch trolley mass m_LT.", **POSITIVE),
+        "trolley_mass": Number("kg", "Launch trolley mass m_LT.", **POSITIVE, high=1e4),
         "elevation": Number("deg", "Rail elevation alpha, in degrees (the paper's range is 7-20); "
                             "a value below 1 is taken for radians and refused.",
                             low=0.0, high=90.0, low_open=True, high_open=True,
@@ -211,67 +221,68 @@ SCHEMA = Section("A problem file.", {
         "friction": Number("-", "Sliding friction coefficient mu of trolley and brake.",
                            low=0.0, high=1.0, high_open=True),
         "pulley_offset": Number("m", "d: distance of pulley (9) from the rail at position (1).",
-                                **POSITIVE),
+                                **POSITIVE, high=100.0),
         "brake_force": Number("N", "F_BR: normal force of the friction brake after release.",
-                              low=0.0),
+                              low=0.0, high=1e7),
         "release_position": Number("m", "x where the UAV is released, past position (1) "
-                                   "(x = 0), so negative.", high=0.0, high_open=True),
+                                   "(x = 0), so negative.", low=-1e3, high=0.0, high_open=True),
         "slider_mass": Number("kg", "Slider carrying the travelling pulley (fidelity full); "
                               "counts 1/4 at the trolley (2:1 reeving).", low=0.0,
-                              default=0.0, required=False),
+                              high=1e5, default=0.0, required=False),
         "travelling_pulley_mass": Number("kg", "Travelling pulley (7) (fidelity full); "
-                                         "moves with the slider.", low=0.0, default=0.0,
-                                         required=False),
+                                         "moves with the slider.", low=0.0, high=1e5,
+                                         default=0.0, required=False),
         "travelling_pulley_inertia": Number("kg m^2", "Travelling pulley's moment of "
                                             "inertia about its axle (fidelity full).",
-                                            low=0.0, default=0.0, required=False),
+                                            low=0.0, high=1e4, default=0.0, required=False),
         "travelling_pulley_radius": Number("m", "Radius at which the rope runs on the "
                                            "travelling pulley; needed with its inertia.",
-                                           **POSITIVE, required=False),
+                                           **POSITIVE, high=10.0, required=False),
         "fixed_pulley_inertia": Number("kg m^2", "Pulley (9)'s moment of inertia "
                                        "(fidelity full); its rim runs at the rope's speed.",
-                                       low=0.0, default=0.0, required=False),
+                                       low=0.0, high=1e4, default=0.0, required=False),
         "fixed_pulley_radius": Number("m", "Radius at which the rope runs on pulley (9); "
-                                      "needed with its inertia.", **POSITIVE, required=False),
+                                      "needed with its inertia.", **POSITIVE, high=10.0,
+                                      required=False),
         "rope_mass": Number("kg", "Steel rope that runs, trolley to travelling pulley "
-                            "(fidelity full); at the rope's speed.", low=0.0, default=0.0,
-                            required=False),
+                            "(fidelity full); at the rope's speed.", low=0.0, high=1e5,
+                            default=0.0, required=False),
     }),
     "cords": Section("The double set of elastic cords.", {
-        "count": Number("-", "n, the number of cords.", low=1, integer=True),
-        "free_length": Number("m", "b0, a cord's unstretched length.", **POSITIVE),
+        "count": Number("-", "n, the number of cords.", low=1, high=MAX_CORDS, integer=True),
+        "free_length": Number("m", "b0, a cord's unstretched length.", **POSITIVE, high=1e3),
         "stretch": Number("-", "Start stretch as a fraction of b0 (0.8 = 80 %), within the "
-                          "cord data's range.", **POSITIVE),
+                          "cord data's range.", **POSITIVE, high=10.0),
         "max_stretch": Number("-", "The cord maker's limit on the stretch (fraction of b0); "
                               "bounds cords.stretch, also as a design variable.", **POSITIVE,
-                              default=0.8, required=False),
+                              high=10.0, default=0.8, required=False),
         "curve": Custom("Force-elongation curves: a shipped name ('paper-d30'), or "
                         "{loading: ..., unloading: ...} each {points: [[m, N], ...]} or "
                         "{coefficients: {a1: N/m, a2: N/m^2, a3: N/m^3}}, with "
                         "reference_length (m) of the measured cord.",
                         "a name or a mapping", default="paper-d30"),
         "mass": Number("kg", "All the cords together (fidelity full); a cord fixed at one "
-                       "end counts a third at the slider's speed.", low=0.0, default=0.0,
-                       required=False),
+                       "end counts a third at the slider's speed.", low=0.0, high=1e5,
+                       default=0.0, required=False),
         "force_scale": Number("-", "Multiplies every cord's force, loading and unloading: "
                               "temperature (stiffer when cold), ageing (softer), batch "
                               "scatter; 1 is the cord as measured.", low=0.0, high=5.0,
                               low_open=True, default=1.0, required=False),
         "pre_stretch": Number("-", "Elongation at position (1), fraction of b0 (fidelity "
                               "full, rope_geometry); >= 0, so the rope is never slack, "
-                              "and below cords.stretch.", low=0.0, default=0.0,
-                              required=False),
+                              "and below cords.stretch.", low=0.0, high=10.0,
+                              default=0.0, required=False),
     }),
     "environment": Section("Air and gravity.", {
         "air_density": Number("kg/m^3", "Air density rho; 1.225 when neither it nor "
-                              "altitude is given.", **POSITIVE, required=False),
+                              "altitude is given.", **POSITIVE, high=100.0, required=False),
         "altitude": Number("m", "Instead of air_density (fidelity full, atmosphere): rho "
                            "from the ISA troposphere at this altitude.", low=0.0,
                            high=11000.0, required=False),
         "temperature_offset": Number("K", "ISA + dT with altitude.", low=-80.0, high=80.0,
                                      default=0.0, required=False),
-        "gravity": Number("m/s^2", "Gravitational acceleration g.", **POSITIVE, default=9.81,
-                          required=False),
+        "gravity": Number("m/s^2", "Gravitational acceleration g.", **POSITIVE, high=100.0,
+                          default=9.81, required=False),
         "headwind": Number("m/s", "Wind along the launch direction, against the launch "
                            "(negative: a tailwind). The release speed is required of the "
                            "airspeed, ground speed + headwind; drag, lift and the thrust's "
@@ -280,11 +291,11 @@ SCHEMA = Section("A problem file.", {
     }, required=False),
     "requirements": Section("What a launch must achieve.", {
         "max_acceleration": Number("g", "Limit on the acceleration while the UAV is aboard.",
-                                   **POSITIVE, default=10.0, required=False),
+                                   **POSITIVE, high=1e3, default=10.0, required=False),
         "stall_margin": Number("-", "Release speed >= stall_margin * v_stall.", low=1.0,
-                               default=1.15, required=False),
+                               high=10.0, default=1.15, required=False),
         "max_rail_length": Number("m", "Longest rail the design may need.", **POSITIVE,
-                                  required=False),
+                                  high=1e4, required=False),
     }, required=False),
     "optimise": Section("Design optimisation (catapult-opt optimise).", {
         "objective": Choice(tuple(OBJECTIVES), "What to optimise."),
@@ -321,8 +332,8 @@ SCHEMA = Section("A problem file.", {
                        "a mapping of path -> range or list", required=True),
         "task": Choice(("optimise", "simulate"), "What each point does; default: optimise if "
                        "the file has an optimise section, else simulate.", required=False),
-        "workers": Number("-", "Processes solving points in parallel.", low=1, high=256,
-                          integer=True, default=1, required=False),
+        "workers": Number("-", "Processes solving points in parallel.", low=1,
+                          high=MAX_WORKERS, integer=True, default=1, required=False),
         "plot": Section("The study's figure (catapult-opt sweep --plots).", {
             "x": Text("Column on the x axis: a swept path, 'required_release_speed' (m/s), "
                       "...; default: the first swept path."),
@@ -338,8 +349,10 @@ SCHEMA = Section("A problem file.", {
         "tolerance": Number("-", "CVODES relative and absolute tolerance.", low=1e-14,
                             high=1e-4, default=default(SimulationSettings, "tolerance"),
                             required=False),
-        "max_time": Number("s", "Simulated time after which a launch that has not come to "
-                           "rest fails.", low=0.1, high=600.0,
+        "max_time": Number("s", "Simulated time after which the simulation stops: a UAV "
+                           "not released by then is a failed launch, a trolley not at rest "
+                           "after the farthest point is reported as such.", low=0.1,
+                           high=600.0,
                            default=default(SimulationSettings, "max_time"), required=False),
     }, required=False),
 })

@@ -54,7 +54,9 @@ class SimulationSettings:
     tolerance : float
         CVODES relative and absolute tolerance.
     max_time : float
-        Simulated time in s after which a launch that has not come to rest fails.
+        Simulated time in s after which the simulation stops: a UAV not released
+        by then is a failed launch; a trolley not at rest after the farthest point
+        is reported as not at rest (`Trajectory.unrested`).
     """
 
     step: float = 2e-3

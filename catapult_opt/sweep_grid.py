@@ -14,7 +14,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .errors import GridError
+from .errors import GridError, excerpt
+from .limits import MAX_SWEEP_POINTS
 from .schema import SCHEMA, Number, Section, _did_you_mean, walk
 
 RANGE_FORM = "PATH=START:STOP:COUNT (COUNT values from START to STOP) or PATH=V1,V2,..."
@@ -67,10 +68,10 @@ def _number(text: str, path: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise GridError(f"{path}: {text.strip()!r} is not a number; expected "
+        raise GridError(f"{path}: {excerpt(text.strip())} is not a number; expected "
                         f"{RANGE_FORM}") from None
     if not math.isfinite(value):
-        raise GridError(f"{path}: {text.strip()!r} is not a finite number")
+        raise GridError(f"{path}: {excerpt(text.strip())} is not a finite number")
     return value
 
 
@@ -84,12 +85,13 @@ def axis(path: str, spec) -> Axis:
     if isinstance(spec, str) and ":" in spec:
         parts = spec.split(":")
         if len(parts) != 3:
-            raise GridError(f"{path}: {spec!r} is not START:STOP:COUNT")
+            raise GridError(f"{path}: {excerpt(spec)} is not START:STOP:COUNT")
         start, stop = _number(parts[0], path), _number(parts[1], path)
         count = _number(parts[2], path)
-        if count != int(count) or count < 1:
-            raise GridError(f"{path}: count {parts[2].strip()!r} in {spec!r} is not an "
-                            "integer >= 1")
+        if count != int(count) or not 1 <= count <= MAX_SWEEP_POINTS:
+            raise GridError(f"{path}: count {excerpt(parts[2].strip())} in {excerpt(spec)} is "
+                            f"not an integer in [1, {MAX_SWEEP_POINTS}] (the most points a "
+                            "sweep may have)")
         count = int(count)
         values = [start] if count == 1 else [start + (stop - start) * i / (count - 1)
                                               for i in range(count)]
@@ -99,37 +101,51 @@ def axis(path: str, spec) -> Axis:
         values = []
         for v in spec:
             if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise GridError(f"{path}: {v!r} is not a number")
+                raise GridError(f"{path}: {excerpt(v)} is not a number")
             values.append(_number(str(v), path))
     elif isinstance(spec, (int, float)) and not isinstance(spec, bool):
         values = [_number(str(spec), path)]
     else:
-        raise GridError(f"{path} = {spec!r}: expected {RANGE_FORM}, or a list of numbers")
+        raise GridError(f"{path} = {excerpt(spec)}: expected {RANGE_FORM}, or a list of "
+                        "numbers")
     if not values:
         raise GridError(f"{path}: no values given; expected {RANGE_FORM}")
+    if len(values) > MAX_SWEEP_POINTS:
+        raise GridError(f"{path}: {len(values)} values, more than the {MAX_SWEEP_POINTS} "
+                        "points a sweep may have")
     if entry.integer:
         bad = [v for v in values if v != round(v)]
         if bad:
-            raise GridError(f"{path} = {bad[0]!r}: expected an integer (it counts "
+            raise GridError(f"{path} = {excerpt(bad[0])}: expected an integer (it counts "
                             f"{entry.doc.rstrip('.')})")
         values = [int(round(v)) for v in values]
     for v in values:
         message = entry.check(v)
         if message:
-            raise GridError(f"{path} = {v!r}: {message}")
+            raise GridError(f"{path} = {excerpt(v)}: {message}")
     if len(set(values)) != len(values):
-        raise GridError(f"{path}: a value is repeated in {spec!r}")
+        raise GridError(f"{path}: a value is repeated in {excerpt(spec)}")
     return Axis(path, tuple(values), entry.unit)
 
 
 def parse_vary(text: str) -> Axis:
     """An axis from the command line's ``--vary PATH=SPEC``."""
     if "=" not in text:
-        raise GridError(f"--vary {text!r}: expected {RANGE_FORM}, e.g. uav.mass=120:190:36")
+        raise GridError(f"{excerpt(text)}: expected {RANGE_FORM}, e.g. uav.mass=120:190:36")
     path, spec = text.split("=", 1)
     if not path.strip():
-        raise GridError(f"--vary {text!r}: no key before '='; expected {RANGE_FORM}")
+        raise GridError(f"{excerpt(text)}: no key before '='; expected {RANGE_FORM}")
     return axis(path, spec)
+
+
+def check_size(axes: list[Axis]) -> None:
+    """`GridError` if the full factorial of ``axes`` has more than `MAX_SWEEP_POINTS` points."""
+    size = math.prod(len(a.values) for a in axes)
+    if size > MAX_SWEEP_POINTS:
+        counts = " x ".join(f"{len(a.values)} ({a.path})" for a in axes)
+        raise GridError(f"{', '.join(a.path for a in axes)}: the grid has {counts} = {size} "
+                        f"points, more than the {MAX_SWEEP_POINTS} a sweep may have (each "
+                        "is checked before the first solve and solved in 10-50 ms)")
 
 
 def serpentine(axes: list[Axis]) -> list[dict]:
@@ -138,6 +154,7 @@ def serpentine(axes: list[Axis]) -> list[dict]:
     The first axis varies slowest.  Every other pass through the inner axes
     runs backwards, so consecutive points differ by one step of one axis.
     """
+    check_size(axes)
     if not axes:
         return [{}]
     inner = serpentine(axes[1:])

@@ -1,0 +1,192 @@
+"""Reading problem files: bytes, text and YAML, each step guarded.
+
+A problem file is read as bytes (at most `limits.MAX_FILE_BYTES`), decoded as
+UTF-8 (or as UTF-8, UTF-16 or UTF-32 when it starts with a byte-order mark),
+and parsed by a YAML loader that refuses what a problem file never needs and
+what would take the loader or the validation unbounded time or memory:
+nesting deeper than `limits.MAX_DEPTH`, aliases that expand to more than
+`limits.MAX_NODES` values (a "billion laughs" file), a recursive alias, an
+integer of more than `limits.MAX_INTEGER_DIGITS` digits, and a key given
+twice in one mapping (YAML would keep the last one silently).  Every refusal
+is a `ProblemError` naming the file, the line and the column.
+"""
+
+from __future__ import annotations
+
+import codecs
+import os
+import stat
+from pathlib import Path
+
+import yaml
+
+from .errors import ProblemError
+from .limits import MAX_DEPTH, MAX_FILE_BYTES, MAX_INTEGER_DIGITS, MAX_NODES
+
+_BOMS = (  # longest first: the UTF-32 LE mark begins with the UTF-16 LE one
+    (codecs.BOM_UTF32_LE, "utf-32-le", "UTF-32"), (codecs.BOM_UTF32_BE, "utf-32-be", "UTF-32"),
+    (codecs.BOM_UTF8, "utf-8", "UTF-8"),
+    (codecs.BOM_UTF16_LE, "utf-16-le", "UTF-16"), (codecs.BOM_UTF16_BE, "utf-16-be", "UTF-16"),
+)
+
+
+def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES, what: str = "file") -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes; `ProblemError` otherwise."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            mode = os.fstat(f.fileno()).st_mode
+            if not stat.S_ISREG(mode):
+                raise ProblemError(str(path), [f"not a regular file; expected a {what}"])
+            data = f.read(limit + 1)
+    except OSError as err:
+        raise ProblemError(str(path), [f"cannot read the file: {err.strerror}"]) from None
+    if len(data) > limit:
+        raise ProblemError(str(path), [f"larger than {limit:,} bytes, the most a {what} may "
+                                       "hold (see the limits in docs/limits.md)"])
+    return data
+
+
+def decode(data: bytes, source: str) -> str:
+    """Text of a file's bytes: UTF-8, or what its byte-order mark names."""
+    for bom, codec, name in _BOMS:
+        if data.startswith(bom):
+            try:
+                return data[len(bom):].decode(codec)
+            except UnicodeDecodeError as err:
+                raise ProblemError(source, [f"starts with a {name} byte-order mark but "
+                                            f"byte {err.start + len(bom)} is not {name}"]
+                                   ) from None
+    if b"\x00" in data:
+        zeros = data[1::2].count(0) + data[::2].count(0)
+        hint = (" (it looks like UTF-16 without a byte-order mark)"
+                if zeros >= len(data) // 2 - 1 and len(data) > 1 else "")
+        raise ProblemError(source, [f"holds NUL bytes, so it is not a text file{hint}; "
+                                    "expected YAML text in UTF-8"])
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        column = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
+        byte = data[err.start]
+        guess = ""
+        try:
+            data.decode("cp1252")
+            guess = "; it may be Latin-1 or Windows-1252 text"
+        except UnicodeDecodeError:
+            pass
+        raise ProblemError(source, [f"line {line}, column {column}: byte 0x{byte:02x} is not "
+                                    f"UTF-8{guess}; save the file as UTF-8"]) from None
+
+
+def _where(mark) -> str:
+    return f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+
+
+class _RefusedError(Exception):
+    """What the guarded loader refuses, with the place in the file."""
+
+    def __init__(self, mark, message: str):
+        super().__init__(_where(mark) + message)
+
+
+_BASE = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's parser when it is there
+
+
+class GuardedLoader(_BASE):
+    """PyYAML's safe loader, refusing duplicate keys and integers of too many digits."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue  # '<<' merges a mapping whose keys these may override
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node.start_mark)
+                except TypeError:
+                    continue  # an unhashable key: the base class says so
+                if first is not key_node.start_mark:
+                    raise _RefusedError(key_node.start_mark, f"the key {key_node.value[:40]!r} is "
+                                   f"given twice in one mapping (first on line "
+                                   f"{first.line + 1}); YAML would keep the last silently")
+        return super().construct_mapping(node, deep=deep)
+
+    def construct_yaml_int(self, node):
+        digits = sum(c.isdigit() for c in str(node.value))
+        if digits > MAX_INTEGER_DIGITS:
+            raise _RefusedError(node.start_mark, f"an integer of {digits} digits; a number in a "
+                           f"problem file has at most {MAX_INTEGER_DIGITS}")
+        return super().construct_yaml_int(node)
+
+
+GuardedLoader.add_constructor("tag:yaml.org,2002:int", GuardedLoader.construct_yaml_int)
+
+
+def _check_events(text: str) -> None:
+    """Nesting depth and the size with every alias expanded, from the parser's events.
+
+    The count runs as the events come, so an alias bomb is refused as soon as
+    its expansion passes `limits.MAX_NODES`, before anything is built.
+    """
+    sizes: dict[str, int] = {}   # anchor -> values it stands for, expanded
+    stack: list[list] = []        # open collections: [anchor, values inside, expanded]
+    total = 0
+    for event in yaml.parse(text, Loader=_BASE):
+        if isinstance(event, yaml.CollectionStartEvent):
+            if len(stack) >= MAX_DEPTH:
+                raise _RefusedError(event.start_mark, f"nested deeper than {MAX_DEPTH} "
+                                    "levels; a problem file needs a few")
+            stack.append([event.anchor, 1])
+            count = 1
+        elif isinstance(event, yaml.CollectionEndEvent):
+            anchor, inside = stack.pop()
+            if anchor is not None:
+                sizes[anchor] = inside
+            if stack:
+                stack[-1][1] += inside
+            continue
+        elif isinstance(event, yaml.ScalarEvent):
+            count = 1
+            if event.anchor is not None:
+                sizes[event.anchor] = 1
+        elif isinstance(event, yaml.AliasEvent):
+            if event.anchor not in sizes:
+                open_anchor = any(entry[0] == event.anchor for entry in stack)
+                raise _RefusedError(event.start_mark, f"the alias *{event.anchor} "
+                                    + ("refers to the collection it is inside (a recursive "
+                                       "alias)" if open_anchor else "names no anchor before "
+                                       "it"))
+            count = sizes[event.anchor]
+        else:
+            continue
+        total += count
+        if stack and not isinstance(event, yaml.CollectionStartEvent):
+            stack[-1][1] += count
+        if total > MAX_NODES:
+            raise _RefusedError(event.start_mark, f"with its aliases expanded the file holds "
+                                f"more than {MAX_NODES:,} values (an alias bomb?); a problem "
+                                "file needs a few hundred")
+
+
+def load_yaml(text: str, source: str):
+    """The YAML document in ``text``, loaded by `GuardedLoader`; `ProblemError` naming
+    ``source`` and the place for anything it refuses or cannot parse."""
+    try:
+        _check_events(text)
+        return yaml.load(text, Loader=GuardedLoader)  # noqa: S506 - a safe loader
+    except _RefusedError as err:
+        raise ProblemError(source, [str(err)]) from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        what = getattr(err, "problem", None) or str(err)
+        raise ProblemError(source, [f"{_where(mark)}YAML syntax error: {what}"]) from None
+    except (ValueError, OverflowError, RecursionError) as err:  # a scalar the loader chokes on
+        raise ProblemError(source, [f"a value YAML cannot read: {str(err)[:80]}"]) from None
+
+
+def read_problem_document(path: str | Path):
+    """The parsed YAML of a problem file, every step guarded (see the module notes)."""
+    text = decode(read_bytes(path, what="problem file"), str(path))
+    return load_yaml(text, str(path))
