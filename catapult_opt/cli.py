@@ -11,7 +11,8 @@ import os
 import sys
 from pathlib import Path
 
-from .errors import ProblemError, UsageError
+from .errors import OutputError, ProblemError, UsageError
+from .files import not_a_file
 from .limits import MAX_WORKERS
 from .problem import load_problem, resolve
 
@@ -23,8 +24,9 @@ def _check_output(out: str | None, problem_path: Path) -> None:
     target = Path(out)
     if target.resolve() == problem_path.resolve():
         raise UsageError(f"output {out} is the problem file itself; choose another path")
-    if target.is_dir():
-        raise UsageError(f"output {out} is a directory; expected a file name")
+    reason = not_a_file(target)
+    if reason:
+        raise UsageError(f"output {out} {reason}")
     parent = target.resolve().parent
     while not parent.exists():
         parent = parent.parent
@@ -49,6 +51,10 @@ def _check_plots(directory: str | None) -> None:
 def _problem(args, *outputs: str | None):
     """The command's problem file and the problem in it, once its outputs are checked."""
     path = resolve(args.problem)
+    for option in ("json", "csv", "design", "plots"):
+        if getattr(args, option, None) is not None and not getattr(args, option).strip():
+            kind = "directory" if option == "plots" else "file"
+            raise UsageError(f"--{option} {getattr(args, option)!r}: expected a {kind} name")
     given = [out for out in outputs if out]
     if len({Path(out).resolve() for out in given}) < len(given):
         raise UsageError(f"outputs {', '.join(given)}: two outputs name the same file")
@@ -216,7 +222,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except (ProblemError, UsageError) as err:
+    except (ProblemError, UsageError, OutputError) as err:
         if args.debug:
             raise
         print(f"error: {err}", file=sys.stderr)

@@ -74,3 +74,11 @@ def excerpt(value, limit: int = 60) -> str:
     complete = walk(value, 0, set())
     text = "".join(out)
     return text if complete else text[:limit] + "..."
+
+
+class OutputError(Exception):
+    """An output file that cannot be written; the message names the path."""
+
+    def __init__(self, path, reason: str):
+        self.path, self.reason = str(path), reason
+        super().__init__(f"{path}: {reason}")

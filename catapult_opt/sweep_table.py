@@ -16,7 +16,6 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import SweepError
 from .files import write_atomic, write_json
 from .problem import Problem
 from .sweep_grid import Axis
@@ -163,29 +162,12 @@ def rows_to_csv(rows: list[dict], columns: list[str]) -> str:
 
 
 def read_csv(path: str | Path, axes: list[Axis]) -> list[dict]:
-    """Rows of a sweep CSV written by `sweep`, with their types restored."""
-    with open(path, encoding="utf-8", newline="") as f:
-        reader = csv.DictReader(f)
-        missing = [c for c in columns_of(axes) if c not in (reader.fieldnames or [])]
-        if missing:
-            raise SweepError(f"{path}: not the CSV of this sweep (no column "
-                             f"{', '.join(missing)})")
-        integer = {a.path for a in axes if all(isinstance(v, int) for v in a.values)}
-        rows = []
-        for raw in reader:
-            row = {}
-            for key, text in raw.items():
-                if key in _TEXT:
-                    row[key] = text
-                elif text == "":
-                    row[key] = None
-                elif key in _BOOLS:
-                    row[key] = text == "True"
-                elif key in _INTS or key in integer:
-                    row[key] = int(float(text))
-                else:
-                    row[key] = float(text)
-            rows.append(row)
+    """Rows of a sweep CSV written by `sweep`, with their types restored and checked."""
+    from .sweep_csv import read_rows  # it builds on this module's columns
+
+    rows = read_rows(path, axes)
+    for row in rows:
+        row.pop("_line")
     return rows
 
 
@@ -197,26 +179,6 @@ def digest(problem: Problem, task: str) -> str:
 
 
 # -- one point ------------------------------------------------------------------
-def finished_rows(rows: list[dict], axes: list[Axis], points: list[dict], tag: str,
-              path) -> dict[int, dict]:
-    """The rows of a CSV matched to the points of this grid."""
-    index = {tuple(float(p[a.path]) for a in axes): i for i, p in enumerate(points)}
-    done = {}
-    for row in rows:
-        if row["problem_digest"] != tag:
-            raise SweepError(f"{path}: written for another problem or task (digest "
-                             f"{row['problem_digest']}, this sweep's is {tag}); refusing to "
-                             "resume from it")
-        key = tuple(float(row[a.path]) for a in axes)
-        if key not in index:
-            at = ", ".join(f"{a.path} = {row[a.path]!r}" for a in axes)
-            raise SweepError(f"{path}: the point {at} is not on this sweep's grid; "
-                             "the CSV belongs to another sweep")
-        row["point"] = index[key]
-        done[index[key]] = row
-    return done
-
-
 def figure_columns(perf) -> dict:
     """The figure and margin columns of a row, from a simulated launch's performance."""
     return {"rail_length": perf.rail_length, "release_speed": perf.release_speed,

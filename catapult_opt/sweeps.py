@@ -30,9 +30,9 @@ from pathlib import Path
 
 from .continuation import DEGREE, positions_on_line, predicted
 from .errors import GridError, ProblemError, SweepError
-from .files import write_atomic
 from .problem import Problem, from_dict, load_problem
 from .progress import Progress
+from .sweep_csv import SweepCsv, resume_rows
 from .sweep_grid import Axis, axes_of, serpentine
 from .sweep_table import (
     TASKS,
@@ -42,9 +42,6 @@ from .sweep_table import (
     design_columns,
     digest,
     figure_columns,
-    finished_rows,
-    read_csv,
-    rows_to_csv,
 )
 from .vocabulary import design_of
 
@@ -248,36 +245,25 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
     problems = _validate_points(problem, points)
     tag = digest(problem, task)
     done: dict[int, dict] = {}
-    if resume:
-        if csv_path is None:
-            raise SweepError("resume needs the CSV of the sweep to continue (--csv OUT)")
-        if Path(csv_path).exists():
-            done = finished_rows(read_csv(csv_path, axes), axes, points, tag, csv_path)
+    if resume and csv_path is None:
+        raise SweepError("resume needs the CSV of the sweep to continue (--csv OUT)")
+    store = SweepCsv(csv_path, columns_of(axes))  # locked: a second writer is refused
+    try:
+        if resume and Path(csv_path).exists():
+            done = resume_rows(csv_path, axes, points, tag, task)
+    except BaseException:
+        store.close([])
+        raise
     settings = SweepSettings(task, workers)
     result = SweepResult(problem, axes, settings, [], resumed=len(done))
     pending = [(i, values) for i, values in enumerate(points) if i not in done]
     bar = Progress(len(points), f"sweep {problem.name}", enabled=progress)
     t0 = time.perf_counter()
 
-    writes = {"cost": 0.0, "end": 0.0, "dirty": False}
-
-    def save(force: bool = False) -> None:
-        """Rewrite the CSV, unless writing would take more than ~10 % of the time.
-
-        Small sweeps are written after every point; a huge CSV is rewritten at
-        most every ten times its own write time, and always at the end.
-        """
-        writes["dirty"] = True
-        now = time.perf_counter()
-        if csv_path is None or not force and now - writes["end"] < 10 * writes["cost"]:
-            return
-        write_atomic(csv_path, rows_to_csv([done[i] for i in sorted(done)], result.columns))
-        writes.update(cost=time.perf_counter() - now, end=time.perf_counter(), dirty=False)
-
     def record(row: dict) -> None:
         done[row["point"]] = row
         result.solved.append(row["point"])
-        save()
+        store.save([done[i] for i in sorted(done)])
         bar.update(len(done))
         if on_row is not None:
             on_row(row, len(done), len(points))
@@ -290,10 +276,11 @@ def sweep(problem: Problem | str | Path, vary: dict | list[Axis] | None = None,
         else:
             _parallel(problem, task, chunks(pending, workers), record)
     finally:
-        if writes["dirty"]:
-            save(force=True)  # also on Ctrl-C or an error: every finished point kept
+        # also on Ctrl-C or an error: every finished point written (or rescued)
+        store.close([done[i] for i in sorted(done)])
         bar.close()
         result.wall_time = time.perf_counter() - t0
+    store.check()
     result.rows = [done[i] for i in sorted(done)]
     return result
 

@@ -166,7 +166,7 @@ BAD_VARY = [
     (["--vary", "uav.mass=120:190"], ["uav.mass", "START:STOP:COUNT"]),
     (["--vary", "uav.mass=heavy"], ["uav.mass", "'heavy' is not a number"]),
     (["--vary", "uav.mass"], ["'uav.mass'", "PATH=START:STOP:COUNT"]),
-    (["--vary", "uav.mass=-5,10"], ["uav.mass = -5.0", "> 0 (kg)"]),
+    (["--vary", "uav.mass=-5,10"], ["uav.mass = -5.0", "(0, 10000] (kg)"]),
     (["--vary", "cords.count=8.5,9"], ["cords.count = 8.5", "integer"]),
     (["--vary", "uav.mass=120:190:0"], ["uav.mass", "count '0'"]),
     (["--vary", "fidelity=1,2"], ["fidelity", "not a numeric key"]),
