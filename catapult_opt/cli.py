@@ -64,6 +64,27 @@ def _problem(args, *outputs: str | None):
     return path, load_problem(path)
 
 
+def _strict_inputs(args, problem) -> None:
+    """Under --strict, refuse before any work the inputs that leave the model's range."""
+    if not getattr(args, "strict", False):
+        return
+    from .dynamics import parameter_values
+    from .validity import input_warnings
+
+    found = input_warnings(problem.fidelity, parameter_values(problem.launcher))
+    if found:
+        raise ProblemError(problem.source, [f"--strict: {w}" for w in found])
+
+
+def _strict_result(args, warnings, code: int) -> int:
+    """The exit code: 2 under --strict when the result has physics warnings."""
+    if getattr(args, "strict", False) and warnings:
+        print(f"error: --strict: the model is outside its range ({len(warnings)} warning(s) "
+              "above)", file=sys.stderr)
+        return 2
+    return code
+
+
 def _write_json(path: str | None, data: dict) -> None:
     from .files import write_json
 
@@ -78,6 +99,7 @@ def cmd_simulate(args) -> int:
     from .report import simulation_report
 
     _, problem = _problem(args, args.json)
+    _strict_inputs(args, problem)
     trajectory, perf = simulate(problem)
     print(simulation_report(problem, perf))
     _write_json(args.json, {"problem": problem.name, "fidelity": problem.fidelity,
@@ -86,7 +108,7 @@ def cmd_simulate(args) -> int:
         files = launch_figures(trajectory, problem.launcher.cords.model, args.plots,
                                problem.requirements.max_acceleration)
         print(f"wrote {len(files)} figures to {args.plots}")
-    return 0 if perf.feasible else 1
+    return _strict_result(args, perf.warnings, 0 if perf.feasible else 1)
 
 
 def cmd_optimise(args) -> int:
@@ -100,6 +122,7 @@ def cmd_optimise(args) -> int:
     if problem.optimisation is None:
         raise ProblemError(str(path), ["optimise: missing section; add optimise.objective "
                                        "and optimise.variables (see the README)"])
+    _strict_inputs(args, problem)
     result = optimise(problem)
     print(optimisation_report(result))
     _write_json(args.json, result.to_dict())
@@ -119,7 +142,7 @@ def cmd_optimise(args) -> int:
             files.append(count_figure(result.feasible_counts, o.variables["cords.count"],
                                       o.objective, Path(args.plots) / "cord_counts.png"))
         print(f"wrote {len(files)} figures to {args.plots}")
-    return 0 if result.feasible else 1
+    return _strict_result(args, result.warnings, 0 if result.feasible else 1)
 
 
 def cmd_compare(args) -> int:
@@ -150,6 +173,7 @@ def cmd_sweep(args) -> int:
     if axes and len({a.path for a in axes}) < len(axes):
         raise UsageError("--vary: the same key is given twice")
     _, problem = _problem(args, args.csv, args.json)
+    _strict_inputs(args, problem)
     finished = []
     try:
         result = sweep(problem, axes, args.task, args.workers, csv_path=args.csv,
@@ -171,7 +195,8 @@ def cmd_sweep(args) -> int:
     if args.plots:
         files = sweep_figures(result, args.plots)
         print(f"wrote {len(files)} figures to {args.plots}")
-    return 0 if result.ok else 1
+    warned = [row for row in result.rows if "warning: " in (row.get("message") or "")]
+    return _strict_result(args, warned, 0 if result.ok else 1)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -184,6 +209,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("problem", help="problem file, or the name of a shipped problem")
     sim.add_argument("--json", metavar="OUT", help="write the figures as JSON")
     sim.add_argument("--plots", metavar="DIR", help="write the paper's Figs. 5-9 as PNG")
+    sim.add_argument("--strict", action="store_true", help="physics warnings (the model "
+                     "outside its range) are errors, exit code 2")
     sim.set_defaults(run=cmd_simulate)
     opt = sub.add_parser("optimise", help="optimise the design (the problem's optimise section)")
     opt.add_argument("problem", help="problem file, or the name of a shipped problem")
@@ -191,6 +218,8 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--plots", metavar="DIR", help="write figures of the verified optimum")
     opt.add_argument("--design", metavar="OUT", help="write the optimum as a problem file, "
                      "to re-check with simulate")
+    opt.add_argument("--strict", action="store_true", help="physics warnings (the model "
+                     "outside its range) are errors, exit code 2")
     opt.set_defaults(run=cmd_optimise)
     cmp = sub.add_parser("compare", help="the paper's model beside the full one, with what "
                          "each correction contributes")
@@ -213,6 +242,8 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--plots", metavar="DIR", help="write the study's figures as PNG")
     swp.add_argument("--resume", action="store_true",
                      help="continue the sweep in --csv, skipping its finished points")
+    swp.add_argument("--strict", action="store_true", help="physics warnings (the model "
+                     "outside its range) are errors, exit code 2")
     swp.set_defaults(run=cmd_sweep)
     return parser
 

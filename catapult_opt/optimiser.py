@@ -138,6 +138,11 @@ class OptimisationResult:
     search: Search | None = None
 
     @property
+    def warnings(self) -> tuple:
+        """Where the reported design lies outside the model's range (`validity`)."""
+        return self.verified.performance.warnings if self.verified is not None else ()
+
+    @property
     def failed_counts(self) -> dict:
         """Cord count -> IPOPT's status, for counts whose solve did not converge."""
         if self.search is None:
@@ -168,6 +173,7 @@ class OptimisationResult:
             "feasible_counts": {str(k): v for k, v in self.feasible_counts.items()},
             "failed_counts": {str(k): v for k, v in self.failed_counts.items()},
             "verified": self.verified.to_dict() if self.verified else None,
+            "warnings": [w.to_dict() for w in self.warnings],
             "solver": self.solver, "diagnosis": self.diagnosis,
         }
 

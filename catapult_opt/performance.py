@@ -11,6 +11,7 @@ from .energy import EnergyAudit, audit
 from .phases import LAUNCH
 from .problem import Problem
 from .simulation import Simulator, Trajectory
+from .validity import input_warnings, result_warnings
 from .vocabulary import REQUIREMENTS
 
 
@@ -50,6 +51,8 @@ class Performance:
     unrested : str or None
         Why the trolley did not come to rest after the farthest point, if it
         did not (`simulation.Trajectory.unrested`); not a failure.
+    warnings : tuple of validity.ModelWarning
+        Where the launch lies outside the model's range (`validity`).
     """
 
     release_time: float
@@ -67,6 +70,7 @@ class Performance:
     limits: dict
     headwind: float = 0.0
     unrested: str | None = None
+    warnings: tuple = ()
 
     @property
     def feasible(self) -> bool:
@@ -105,6 +109,7 @@ class Performance:
             "margins": dict(self.margins),
             "requirements_met": self.feasible,
             "failure": self.failure,
+            "warnings": [w.to_dict() for w in self.warnings],
         }
         if self.energy is not None:
             d["energy"] = self.energy.to_dict()
@@ -138,13 +143,17 @@ def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray) -> Perform
         _, machine = kinetic_energy(release["x"], release["v"], Params(p), LAUNCH.mode,
                                     problem.fidelity)
         energy = audit(trajectory, float(moving_mass(Params(p), LAUNCH.mode)), float(machine))
+    warnings = (*input_warnings(problem.fidelity, p),
+                *result_warnings(problem.fidelity, p, energy, speed, float(Params(p).headwind),
+                                 problem.simulation.tolerance))
     return Performance(
         release_time=release["t"] if release else nan, release_speed=speed,
         release_position=release["x"] if release else nan, peak_acceleration_g=peak,
         farthest_position=farthest, rail_length=rail,
         rest_time=rest["t"] if rest else nan, rest_position=rest["x"] if rest else nan,
         energy=energy, stall_speed=stall, margins=margins, failure=trajectory.failure,
-        limits=limits, headwind=float(Params(p).headwind), unrested=trajectory.unrested)
+        limits=limits, headwind=float(Params(p).headwind), unrested=trajectory.unrested,
+        warnings=warnings)
 
 
 def simulator_for(problem: Problem) -> Simulator:

@@ -71,9 +71,18 @@ def simulation_report(problem: Problem, perf: Performance) -> str:
                   f"  {'':<6} {'residual of the balance':<26} {e['residual']:>12.3g}"
                   f"  ({e['residual_relative']:.2e} of A_C + A_T)",
                   f"  efficiency eta = E_KF / (A_C + A_T) = {perf.energy.efficiency:.4f}"]
-    lines += ["", "Requirements"] + requirement_lines(perf, problem)
+    lines += ["", "Requirements"] + requirement_lines(perf, problem) + warning_lines(perf)
     verdict = "all requirements hold" if perf.feasible else "REQUIREMENTS NOT MET"
+    if perf.warnings:
+        verdict += " - but the model is outside its range: see the warnings above"
     return "\n".join(lines + ["", verdict])
+
+
+def warning_lines(perf: Performance) -> list[str]:
+    """The physics warnings of a launch (`validity`), as a report section."""
+    if not perf.warnings:
+        return []
+    return ["", "Warnings: the model is outside its range"] + [f"  {w}" for w in perf.warnings]
 
 
 def _ranges(counts: list[int]) -> str:
@@ -94,9 +103,12 @@ def optimisation_report(result) -> str:
     problem, o = result.problem, result.problem.optimisation
     unit, objective = o.objective.unit, o.objective.text
     lines = [f"{problem.name}  (fidelity: {problem.fidelity})", ""]
+    warned = result.verified is not None and result.verified.performance.warnings
     if result.feasible:
         lines.append(f"{objective}: {result.objective:.6g} {unit}   "
-                     "OPTIMUM (verified by simulation)")
+                     "OPTIMUM (verified by simulation)"
+                     + (" - but the model is outside its range: see the warnings below"
+                        if warned else ""))
     elif result.feasible_counts:
         lines.append(f"{objective}: NO VERIFIED OPTIMUM (the simulation does not confirm "
                      "the NLP; see below)")
@@ -143,6 +155,7 @@ def optimisation_report(result) -> str:
                          f"{getattr(perf, key):>12.6g} {check.agreement[key]:>10.1e}")
         lines += ["", "Requirements, from the simulation"] + requirement_lines(perf, problem,
                                                                               tol)
+        lines += warning_lines(perf)
     if result.diagnosis:
         lines += ["", "Diagnosis"] + [f"  {line}" for line in result.diagnosis]
     s = result.solver
@@ -175,8 +188,11 @@ def sweep_report(result) -> str:
     n = len(result.rows) or 1
     counts = {s: result.count(s) for s in dict.fromkeys(r["status"] for r in result.rows)}
     iterations = sum(r["iterations"] for r in result.rows)
+    warned = sum("warning: " in (r.get("message") or "") for r in result.rows)
     lines += ["", "Points: " + ", ".join(f"{k} {v}" for k, v in counts.items())
               + (f" ({result.resumed} read back from the CSV)" if result.resumed else ""),
+              *[f"Warnings: {warned} point(s) outside the model's range (the message column "
+                "says why)"] * bool(warned),
               f"Time: {result.wall_time:.2f} s in this run with {result.settings.workers} "
               f"worker(s); per point {sum(r['time'] for r in result.rows) / n:.3f} s, "
               f"{iterations / n:.1f} IPOPT iterations"]

@@ -190,3 +190,9 @@ def figure_columns(perf) -> dict:
 def design_columns(design: dict) -> dict:
     """The design columns of a row, from a design dict (`vocabulary.design_of`)."""
     return {f"design.{k}": v for k, v in design.items()}
+
+
+def message_column(text: str, perf) -> str:
+    """The message column: a diagnosis or failure, then the launch's physics warnings."""
+    warnings = [f"warning: {w}" for w in (perf.warnings if perf is not None else ())]
+    return "; ".join([text] * bool(text) + warnings)

@@ -42,6 +42,7 @@ from .sweep_table import (
     design_columns,
     digest,
     figure_columns,
+    message_column,
 )
 from .vocabulary import design_of
 
@@ -92,7 +93,7 @@ class PointSolver:
         return {"status": status, "verified": perf.feasible, "objective": None,
                 **figure_columns(perf), **design_columns(design), "solves": 0,
                 "iterations": 0, "solve_time": 0.0, "start": "-",
-                "message": perf.failure or ""}
+                "message": message_column(perf.failure or "", perf)}
 
     def _warm_start(self, values: dict):
         """The last converged result, moved on along the sweep where it goes straight on."""
@@ -135,7 +136,7 @@ class PointSolver:
         figures = figure_columns(perf) if perf is not None else {}
         return {"status": status, "verified": bool(result.feasible),
                 "objective": result.objective, **figures, **design_columns(result.design),
-                "message": "; ".join(result.diagnosis), **counts}
+                "message": message_column("; ".join(result.diagnosis), perf), **counts}
 
 
 def _infeasible(result) -> bool:
