@@ -6,6 +6,8 @@ fault and what was expected; the command line prints it and exits with 2.
 
 from __future__ import annotations
 
+from .limits import EXCERPT
+
 
 class ProblemError(Exception):
     """A problem file that cannot be used; ``errors`` lists each fault."""
@@ -28,7 +30,7 @@ class UsageError(Exception):
     """Bad command-line input."""
 
 
-def excerpt(value, limit: int = 60) -> str:
+def excerpt(value, limit: int = EXCERPT) -> str:
     """``repr(value)`` cut to about ``limit`` characters, never building the whole repr.
 
     A bad value is quoted back in a message; a 10 MB list, or a structure of

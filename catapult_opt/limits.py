@@ -3,15 +3,15 @@
 Every size a user can set is bounded here, once: the schema's ranges, the
 problem-file reader, the sweep grid and the command line read these
 numbers, and docs/limits.md states them with the times measured on a
-2-core virtual machine.  An input beyond a limit is refused before any
-work, with the limit named.
+2-core virtual machine by ``benchmarks/bench_limits.py``.  An input beyond a
+limit is refused before any work, with the limit named.
 """
 
 from __future__ import annotations
 
 # -- problem files -------------------------------------------------------------------
 #: bytes of a problem file; the shipped ones are under 2 kB, a cord table of a thousand
-#: points about 30 kB; parsing 1 MB of YAML takes about 3 s here
+#: points about 30 kB; reading and checking 1 MB of YAML takes about 1.3 s
 MAX_FILE_BYTES = 1_000_000
 #: nesting depth of mappings and lists; a problem file needs 6 (cords.curve.loading.points)
 MAX_DEPTH = 32
@@ -25,21 +25,26 @@ EXCERPT = 60
 
 # -- hardware --------------------------------------------------------------------------
 #: cords.count, also as a design variable's bound: 1000 cords simulate to rest in about
-#: 4 s and a search that walks every count between 1 and 1000 takes about 3 s
+#: 3.5 s, and a search that solves every count between 1 and 1000 takes about 4 s
 MAX_CORDS = 1000
+#: samples of a simulation on its output grid, simulation.max_time / simulation.step: a
+#: million take about 7 s and 250 MB (the default settings: 30000)
+MAX_SAMPLES = 1_000_000
 #: turning points of the oscillation after the farthest point before the simulation
-#: stops without rest (1000 cords of the paper's example come to rest after 736)
+#: stops without rest (1000 cords of the paper's example come to rest after 736; 2000
+#: turning points of 1000 stiff cords take about 5 s)
 MAX_SWINGS = 2000
 
 # -- the NLP ---------------------------------------------------------------------------
 #: RK4 steps of the finest shooting grid the refinements can reach, sum(intervals) x
-#: substeps x 2^refinements: build and solve cost about 8 ms per step, and every level of
-#: the refinement ladder is built on the way (40 + 80 + ... + 1280 steps: about 20 s)
-MAX_RK4_STEPS = 1280
+#: substeps x 2^refinements: build and solve cost about 8 ms a step, and a search that the
+#: simulation never confirms builds every level of the ladder on the way (the default
+#: grid, 40 steps, may be refined 4 times: 40 + 80 + ... + 640 steps in about 13 s)
+MAX_RK4_STEPS = 640
 
 # -- sweeps ----------------------------------------------------------------------------
 #: points of a sweep grid (the full factorial): each is checked before the first solve
-#: (about 1 ms a point) and solved in 10-50 ms; 20000 points run for 5-20 minutes
+#: (20000 in about 7 s) and solved in 10-50 ms; 20000 points run for 5-20 minutes
 MAX_SWEEP_POINTS = 20_000
 #: processes of a sweep (--workers, sweep.workers)
 MAX_WORKERS = 256

@@ -19,7 +19,7 @@ from .atmosphere import isa_density
 from .dynamics import CORRECTIONS, corrections_of, fidelity_name
 from .errors import GridError, ProblemError, excerpt
 from .hardware import Catapult, CordSet, Environment, Launcher, Requirements, Uav
-from .limits import MAX_RK4_STEPS
+from .limits import MAX_RK4_STEPS, MAX_SAMPLES
 from .reader import read_problem_document
 from .schema import SCHEMA, Number, Section, _did_you_mean, leaf_spec
 from .settings import (
@@ -193,6 +193,9 @@ def _validate(node, section: Section, prefix: str, errors: list[str]) -> dict:
         if any(getattr(spec, "required", False) for spec in section.keys.values()):
             return None  # an optional section that is absent
         node = {}
+    if node is None:
+        errors.append(f"{where}: missing section ({section.doc})")
+        return {}
     if not isinstance(node, dict):
         errors.append(f"{where}: expected a mapping of keys, got {excerpt(node)}")
         return {}
@@ -206,8 +209,6 @@ def _validate(node, section: Section, prefix: str, errors: list[str]) -> dict:
         path = f"{prefix}{key}"
         if isinstance(spec, Section):
             out[key] = _validate(node.get(key), spec, path + ".", errors)  # type: ignore
-            if key not in node and spec.required:
-                errors.append(f"{path}: missing section ({spec.doc})")
             continue
         if key not in node or node[key] is None:
             if spec.required:
@@ -239,6 +240,12 @@ def _build(v: dict, source: str, errors: list[str]) -> Problem:
     if cords["stretch"] > cords["max_stretch"]:
         errors.append(f"cords.stretch = {excerpt(cords['stretch'])}: beyond the cord maker's limit "
                       f"cords.max_stretch = {excerpt(cords['max_stretch'])}")
+    sim = v["simulation"]
+    if sim["max_time"] / sim["step"] > MAX_SAMPLES:
+        errors.append(f"simulation.max_time = {sim['max_time']!r}, simulation.step = "
+                      f"{sim['step']!r}: {sim['max_time'] / sim['step']:.3g} samples on the "
+                      f"output grid, more than the {MAX_SAMPLES:,} allowed (a million take "
+                      "about 7 s and 250 MB); give a longer step or a shorter max_time")
     fidelity = _fidelity(v, model, errors)
     if model is not None:
         _cords_pull(model, fidelity, errors)

@@ -94,76 +94,112 @@ _BASE = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's parser when i
 
 
 class GuardedLoader(_BASE):
-    """PyYAML's safe loader, refusing duplicate keys and integers of too many digits."""
-
-    def construct_mapping(self, node, deep=False):
-        if isinstance(node, yaml.MappingNode):
-            seen: dict = {}
-            for key_node, _ in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue  # '<<' merges a mapping whose keys these may override
-                key = self.construct_object(key_node, deep=True)
-                try:
-                    first = seen.setdefault(key, key_node.start_mark)
-                except TypeError:
-                    continue  # an unhashable key: the base class says so
-                if first is not key_node.start_mark:
-                    raise _RefusedError(key_node.start_mark, f"the key {key_node.value[:40]!r} is "
-                                   f"given twice in one mapping (first on line "
-                                   f"{first.line + 1}); YAML would keep the last silently")
-        return super().construct_mapping(node, deep=deep)
+    """PyYAML's safe loader, refusing integers of too many digits."""
 
     def construct_yaml_int(self, node):
         digits = sum(c.isdigit() for c in str(node.value))
         if digits > MAX_INTEGER_DIGITS:
-            raise _RefusedError(node.start_mark, f"an integer of {digits} digits; a number in a "
-                           f"problem file has at most {MAX_INTEGER_DIGITS}")
+            raise _RefusedError(node.start_mark, f"an integer of {digits} digits; a number "
+                                f"in a problem file has at most {MAX_INTEGER_DIGITS}")
         return super().construct_yaml_int(node)
 
 
 GuardedLoader.add_constructor("tag:yaml.org,2002:int", GuardedLoader.construct_yaml_int)
 
 
+class _Collection:
+    """An open mapping or list while the parser's events come: its keys and its size."""
+
+    def __init__(self, mapping: bool, anchor: str | None):
+        self.mapping, self.anchor = mapping, anchor
+        self.size = 1                     # values inside, itself included, aliases expanded
+        self.seen: dict[str, int] = {}    # plain keys -> the line they are on
+        self.key: str | None = None       # the key whose value comes next (or came last)
+        self.want_key = True
+        self.index = -1
+
+    def where(self) -> str:
+        if self.mapping:
+            return "" if self.key is None else str(self.key)[:40]
+        return f"[{self.index}]"
+
+    def child_starts(self) -> None:
+        """A key, a value or a list item begins."""
+        if not self.mapping:
+            self.index += 1
+
+    def child_done(self) -> None:
+        """A key, a value or a list item has ended."""
+        if self.mapping:
+            self.want_key = not self.want_key
+
+
+def _path(stack: list[_Collection]) -> str:
+    parts = [c.where() for c in stack if c.where()]
+    return "".join(p if p.startswith("[") or i == 0 else "." + p for i, p in enumerate(parts))
+
+
 def _check_events(text: str) -> None:
-    """Nesting depth and the size with every alias expanded, from the parser's events.
+    """Nesting, duplicate keys and the size with every alias expanded, from the events.
 
     The count runs as the events come, so an alias bomb is refused as soon as
     its expansion passes `limits.MAX_NODES`, before anything is built.
     """
     sizes: dict[str, int] = {}   # anchor -> values it stands for, expanded
-    stack: list[list] = []        # open collections: [anchor, values inside, expanded]
+    stack: list[_Collection] = []
     total = 0
     for event in yaml.parse(text, Loader=_BASE):
+        top = stack[-1] if stack else None
         if isinstance(event, yaml.CollectionStartEvent):
             if len(stack) >= MAX_DEPTH:
                 raise _RefusedError(event.start_mark, f"nested deeper than {MAX_DEPTH} "
                                     "levels; a problem file needs a few")
-            stack.append([event.anchor, 1])
-            count = 1
+            if top is not None:
+                top.child_starts()
+                if top.mapping and top.want_key:
+                    top.key = None  # a key that is itself a collection: nothing to compare
+            stack.append(_Collection(isinstance(event, yaml.MappingStartEvent), event.anchor))
+            total += 1
         elif isinstance(event, yaml.CollectionEndEvent):
-            anchor, inside = stack.pop()
-            if anchor is not None:
-                sizes[anchor] = inside
+            done = stack.pop()
+            if done.anchor is not None:
+                sizes[done.anchor] = done.size
             if stack:
-                stack[-1][1] += inside
+                stack[-1].size += done.size
+                stack[-1].child_done()
             continue
-        elif isinstance(event, yaml.ScalarEvent):
-            count = 1
-            if event.anchor is not None:
-                sizes[event.anchor] = 1
-        elif isinstance(event, yaml.AliasEvent):
-            if event.anchor not in sizes:
-                open_anchor = any(entry[0] == event.anchor for entry in stack)
-                raise _RefusedError(event.start_mark, f"the alias *{event.anchor} "
-                                    + ("refers to the collection it is inside (a recursive "
-                                       "alias)" if open_anchor else "names no anchor before "
-                                       "it"))
-            count = sizes[event.anchor]
+        elif isinstance(event, (yaml.ScalarEvent, yaml.AliasEvent)):
+            if isinstance(event, yaml.AliasEvent):
+                if event.anchor not in sizes:
+                    inside = any(c.anchor == event.anchor for c in stack)
+                    raise _RefusedError(event.start_mark, f"the alias *{event.anchor} "
+                                        + ("refers to the collection it is inside (a "
+                                           "recursive alias)" if inside else "names no anchor "
+                                           "before it"))
+                count = sizes[event.anchor]
+            else:
+                count = 1
+                if event.anchor is not None:
+                    sizes[event.anchor] = 1
+            if top is not None:
+                top.child_starts()
+            if top is not None and top.mapping and top.want_key:
+                key = event.value if isinstance(event, yaml.ScalarEvent) else None
+                if key is not None and key != "<<":  # '<<' merges keys these may override
+                    if key in top.seen:
+                        top.key = key
+                        raise _RefusedError(event.start_mark, f"{_path(stack)}: the key is "
+                                            f"given twice in one mapping (first on line "
+                                            f"{top.seen[key]}); YAML would keep the last "
+                                            "silently")
+                    top.seen[key] = event.start_mark.line + 1
+                top.key = key
+            total += count
+            if top is not None:
+                top.size += count
+                top.child_done()
         else:
             continue
-        total += count
-        if stack and not isinstance(event, yaml.CollectionStartEvent):
-            stack[-1][1] += count
         if total > MAX_NODES:
             raise _RefusedError(event.start_mark, f"with its aliases expanded the file holds "
                                 f"more than {MAX_NODES:,} values (an alias bomb?); a problem "

@@ -116,6 +116,13 @@ def paths(node, prefix=()):
             yield from paths(value, (*prefix, i))
 
 
+def fits(node, key) -> bool:
+    """``node[key]`` is there to read or replace."""
+    if isinstance(node, dict):
+        return key in node
+    return isinstance(node, list) and isinstance(key, int) and key < len(node)
+
+
 @st.composite
 def yaml_files(draw):
     doc = copy.deepcopy(draw(st.sampled_from([BASE, CUSTOM])))
@@ -124,9 +131,9 @@ def yaml_files(draw):
     for _ in range(draw(st.integers(1, 3))):
         *parents, leaf = draw(st.sampled_from(places))
         node = doc
-        for key in parents:
-            node = node[key] if isinstance(node, (dict, list)) else None
-        if isinstance(node, (dict, list)):
+        for key in parents:  # an earlier change may have replaced a part of the path
+            node = fits(node, key) and node[key]
+        if fits(node, leaf):
             node[leaf] = shared if draw(st.booleans()) else draw(values)
     text = yaml.safe_dump(doc, sort_keys=False, allow_unicode=draw(st.booleans()))
     if draw(st.booleans()):  # a key given twice: repeat one line of the file

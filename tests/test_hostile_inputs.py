@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from catapult_opt.cli import main
-from catapult_opt.limits import MAX_CORDS, MAX_SWEEP_POINTS, MAX_WORKERS
+from catapult_opt.limits import MAX_CORDS, MAX_RK4_STEPS, MAX_SWEEP_POINTS, MAX_WORKERS
 from catapult_opt.problem import load_problem, resolve
 
 EXAMPLE = resolve("paper_example").read_text(encoding="utf-8")
@@ -59,7 +59,7 @@ FILES = [
     ("a recursive alias", b"uav: &u [1, *u]\n", ["*u refers to the collection it is inside"]),
     ("a duplicate key", EXAMPLE.replace("  mass: 175.0", "  mass: 175.0\n  mass: 60.0"
                                         ).encode(),
-     ["line 7, column 3", "'mass' is given twice", "first on line 6"]),
+     ["line 7, column 3: uav.mass: the key is given twice", "first on line 6"]),
     ("a 10 MB list in a number key", b"uav:\n  mass: [" + b"1.0, " * 2_000_000 + b"]\n",
      ["larger than 1,000,000 bytes"]),
     ("a 900 kB list in a number key",
@@ -137,6 +137,7 @@ DOCUMENTS = [
         loading={"coefficients": {"a1": 1000.0, "a2": 3000.0, "a3": 10.0}},
         unloading=PAPER, max_elongation=5.5),
      ["cords.curve.loading", "past position (1)", "corrections.mirror"]),
+    ("a section given as null", changed(MIN_RAIL, "uav", None), ["uav: missing section"]),
     ("cord count of 1e9 as a bound", changed(MIN_RAIL, "optimise.variables", {
         **MIN_RAIL["optimise"]["variables"], "cords.count": {"min": 1, "max": 10**9}}),
      ["optimise.variables.cords.count.max = 1000000000", f"[1, {MAX_CORDS}]"]),
@@ -145,7 +146,11 @@ DOCUMENTS = [
     ("the largest grid", changed(changed(MIN_RAIL, "optimise.intervals", {
         "power_stroke": 2000, "inertial_run": 2000, "braking": 2000}), "optimise.substeps", 50),
      ["optimise.intervals = [2000, 2000, 2000], substeps = 50, refinements = 3",
-      "2400000 RK4 steps", "more than the 1280 allowed"]),
+      "2400000 RK4 steps", f"more than the {MAX_RK4_STEPS} allowed"]),
+    ("a simulation of 60 million samples", changed(changed(MIN_RAIL, "simulation.step", 1e-5),
+                                                   "simulation.max_time", 600.0),
+     ["simulation.max_time = 600.0, simulation.step = 1e-05: 6e+07 samples",
+      "more than the 1,000,000 allowed"]),
     ("a sweep count of 1e20", changed(MIN_RAIL, "sweep", {"vary": {"uav.mass": "150:170:1e20"}}),
      ["sweep.vary.uav.mass: count '1e20'", f"[1, {MAX_SWEEP_POINTS}]"]),
     ("a sweep grid too large", changed(MIN_RAIL, "sweep", {"vary": {
