@@ -56,6 +56,8 @@ def not_a_file(path: str | Path) -> str | None:
         mode = path.stat().st_mode  # follows a symbolic link to what it names
     except FileNotFoundError:
         return None
+    except NotADirectoryError:
+        return "cannot be written: a part of its directory path is a file"
     except OSError as err:
         return f"cannot be examined: {err.strerror}"
     if stat.S_ISDIR(mode):

@@ -233,7 +233,7 @@ class SweepCsv:
         if self.lost is not None:
             where = (f"; the finished points are in {self.rescued}" if self.rescued else
                      "; the finished points could not be written anywhere")
-            raise OutputError(self.path, f"cannot write it: {self.lost}{where}")
+            raise OutputError(self.path, f"{self.lost}{where}")
 
 
 __all__ = ["COLUMN_UNITS", "STATUSES", "SweepCsv", "read_rows", "resume_rows"]

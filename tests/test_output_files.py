@@ -2,6 +2,7 @@
 one writer per sweep CSV, and no finished point lost when the CSV cannot be written."""
 
 import csv
+import errno
 import os
 import resource
 import shutil
@@ -66,6 +67,22 @@ def test_a_file_too_big_for_its_disk_quota_names_the_path_and_keeps_the_old_file
     assert "Traceback" not in r.stderr and "--debug" not in r.stderr
     assert out.read_text() == "old\n"
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".run.json")] == []
+
+
+def test_a_full_disk_names_the_path_and_keeps_the_old_file(tmp_path, monkeypatch, capsys):
+    """ENOSPC as the data reach the disk (os.fsync), after the work is done."""
+    out = tmp_path / "run.json"
+    out.write_text("old\n")
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(os, "fsync", full)
+    assert main(["simulate", "paper_example", "--json", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"error: {out}: cannot write it: No space left on device" in err
+    assert out.read_text() == "old\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["run.json"]  # no temporary file left
 
 
 def test_new_files_get_the_umask_permissions_and_old_ones_keep_theirs(tmp_path):
