@@ -498,10 +498,8 @@ def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:
     if reference is None:
         errors.append("cords.curve.reference_length: missing; expected the free length in m "
                       "(> 0) of the cord the curves were measured on")
-        return None
-    if not _curve_number("reference_length", reference, "cords.curve.reference_length",
-                         errors):
-        return None
+    good = reference is not None and _curve_number(
+        "reference_length", reference, "cords.curve.reference_length", errors)
     curves, top = {}, []
     for branch in ("loading", "unloading"):
         curve = _cord_curve(spec.get(branch), f"cords.curve.{branch}", errors)
@@ -509,18 +507,18 @@ def _cord_model(spec, errors: list[str]) -> cord_data.CordModel | None:
             curves[branch] = curve
             if curve.points:
                 top.append(max(p[0] for p in curve.points))
-    if len(curves) < 2:
-        return None
+    where = "cords.curve.max_elongation"
     limit = spec.get("max_elongation")
-    if not top or limit is not None:
-        where = "cords.curve.max_elongation"
-        if limit is None:
-            errors.append(f"{where}: missing; expected the largest elongation in m (> 0) the "
-                          "coefficients describe")
-            return None
-        if not _curve_number("max_elongation", limit, where, errors):
-            return None
+    if limit is not None:
+        good = _curve_number("max_elongation", limit, where, errors) and good
+    if len(curves) < 2 or not good:
+        return None
+    if limit is not None:
         top.append(limit)
+    elif not top:
+        errors.append(f"{where}: missing; expected the largest elongation in m (> 0) the "
+                      "coefficients describe")
+        return None
     return cord_data.CordModel("user cord", curves["loading"], curves["unloading"],
                                float(reference), float(min(top)))
 

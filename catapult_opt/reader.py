@@ -34,9 +34,10 @@ def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES, what: str = "file"
     """The bytes of a regular file of at most ``limit`` bytes; `ProblemError` otherwise."""
     path = Path(path)
     try:
-        with open(path, "rb") as f:
-            mode = os.fstat(f.fileno()).st_mode
-            if not stat.S_ISREG(mode):
+        # without blocking: opening a pipe to read would wait for a writer
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with open(fd, "rb") as f:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
                 raise ProblemError(str(path), [f"not a regular file; expected a {what}"])
             data = f.read(limit + 1)
     except OSError as err:
