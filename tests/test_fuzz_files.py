@@ -29,7 +29,7 @@ CUSTOM["cords"]["curve"] = {
                            [5.5, 3300.0]]},
     "unloading": {"coefficients": {"a1": 1609.0, "a2": -617.95, "a3": 81.032}},
 }
-FUZZ = settings(max_examples=60, deadline=None, derandomize=True,
+FUZZ = settings(max_examples=100, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow,
                                        HealthCheck.function_scoped_fixture])
 

@@ -132,7 +132,7 @@ def csv_edits(draw, text):
     return text
 
 
-@settings(max_examples=40, deadline=None, derandomize=True,
+@settings(max_examples=60, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 def test_fuzzed_csv_edits_never_reach_a_bare_exception(tmp_path, capsys, finished, data):
