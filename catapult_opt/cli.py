@@ -15,7 +15,8 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .errors import DataError, ProblemError, UsageError
+from .errors import DataError, OutputError, ProblemError, UsageError
+from .files import not_a_file
 from .interrupts import Interrupted
 from .problem import load_problem, resolve
 
@@ -27,8 +28,9 @@ def _check_output(out: str | None, problem_path: Path) -> None:
     target = Path(out)
     if target.resolve() == problem_path.resolve():
         raise UsageError(f"output {out} is the problem file itself; choose another path")
-    if target.is_dir():
-        raise UsageError(f"output {out} is a directory; expected a file name")
+    reason = not_a_file(target)
+    if reason:
+        raise UsageError(f"output {out} {reason}")
     parent = target.resolve().parent
     while not parent.exists():
         parent = parent.parent
@@ -53,6 +55,10 @@ def _check_plots(directory: str | None) -> None:
 def _problem(args, *outputs: str | None):
     """The command's problem file and the problem in it, once its outputs are checked."""
     path = resolve(args.problem)
+    for option in ("json", "csv", "design", "plots"):
+        if getattr(args, option, None) is not None and not getattr(args, option).strip():
+            kind = "directory" if option == "plots" else "file"
+            raise UsageError(f"--{option} {getattr(args, option)!r}: expected a {kind} name")
     given = [out for out in outputs if out]
     if len({Path(out).resolve() for out in given}) < len(given):
         raise UsageError(f"outputs {', '.join(given)}: two outputs name the same file")
@@ -60,6 +66,27 @@ def _problem(args, *outputs: str | None):
         _check_output(out, path)
     _check_plots(getattr(args, "plots", None))
     return path, load_problem(path)
+
+
+def _strict_inputs(args, problem) -> None:
+    """Under --strict, refuse before any work the inputs that leave the model's range."""
+    if not getattr(args, "strict", False):
+        return
+    from .dynamics import parameter_values
+    from .validity import input_warnings
+
+    found = input_warnings(problem.fidelity, parameter_values(problem.launcher))
+    if found:
+        raise ProblemError(problem.source, [f"--strict: {w}" for w in found])
+
+
+def _strict_result(args, warnings, code: int) -> int:
+    """The exit code: 2 under --strict when the result has physics warnings."""
+    if getattr(args, "strict", False) and warnings:
+        print(f"error: --strict: the model is outside its range ({len(warnings)} warning(s) "
+              "above)", file=sys.stderr)
+        return 2
+    return code
 
 
 def _write_json(path: str | None, data: dict) -> None:
@@ -99,6 +126,7 @@ def cmd_simulate(args) -> int:
     from .report import simulation_report
 
     _, problem = _problem(args, args.json, args.report, args.trajectory)
+    _strict_inputs(args, problem)
     trajectory, perf = simulate(problem)
     print(simulation_report(problem, perf))
     _write_json(args.json, {"problem": problem.name, "fidelity": problem.fidelity,
@@ -115,7 +143,7 @@ def cmd_simulate(args) -> int:
                                problem.requirements.max_acceleration,
                                launch_caption(problem, perf))
         print(f"wrote {len(files)} figures to {args.plots} (PNG and SVG)")
-    return 0 if perf.feasible else 1
+    return _strict_result(args, perf.warnings, 0 if perf.feasible else 1)
 
 
 def cmd_optimise(args) -> int:
@@ -128,6 +156,7 @@ def cmd_optimise(args) -> int:
     if problem.optimisation is None:
         raise ProblemError(str(path), ["optimise: missing section; add optimise.objective "
                                        "and optimise.variables (see the README)"])
+    _strict_inputs(args, problem)
     result = optimise(problem)
     print(optimisation_report(result))
     data = result.to_dict()
@@ -187,7 +216,7 @@ def cmd_optimise(args) -> int:
     if args.report:
         _write_report(args.report, result, args, trajectory=trajectory, binding=binding,
                       sensitivities=sensitivities, repairs=advice)
-    return 0 if result.feasible else 1
+    return _strict_result(args, result.warnings, 0 if result.feasible else 1)
 
 
 def cmd_compare(args) -> int:
@@ -257,6 +286,7 @@ def cmd_sweep(args) -> int:
         if axes and len({a.path for a in axes}) < len(axes):
             raise UsageError("--vary: the same key is given twice")
         _, problem = _problem(args, args.csv, args.json, args.report)
+        _strict_inputs(args, problem)
         try:
             result = sweep(problem, axes, args.task, args.workers, scheduler=args.scheduler,
                            csv_path=args.csv, resume=args.resume)
@@ -285,7 +315,8 @@ def cmd_sweep(args) -> int:
         print(f"wrote {len(files)} figures to {args.plots} (PNG and SVG)")
     if args.report:
         _write_report(args.report, result, args)
-    return 0 if result.ok else 1
+    warned = [row for row in result.rows if "warning: " in (row.get("message") or "")]
+    return _strict_result(args, warned, 0 if result.ok else 1)
 
 
 def cmd_reliability(args) -> int:
@@ -366,6 +397,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "report (figures embedded), for a design review")
     sim.add_argument("--trajectory", metavar="FILE.csv", help="write the time history to "
                      "rest (t, x, v, a, phase, every force) as CSV, a units row under the names")
+    sim.add_argument("--strict", action="store_true", help="physics warnings (the model "
+                     "outside its range) are errors, exit code 2")
     sim.set_defaults(run=cmd_simulate)
     opt = sub.add_parser("optimise", aliases=["optimize"],
                          help="optimise the design (the problem's optimise section)")
@@ -381,6 +414,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "report (figures embedded), for a design review")
     opt.add_argument("--trajectory", metavar="FILE.csv", help="write the time history to "
                      "rest (t, x, v, a, phase, every force) as CSV, a units row under the names")
+    opt.add_argument("--strict", action="store_true", help="physics warnings (the model "
+                     "outside its range) are errors, exit code 2")
     opt.set_defaults(run=cmd_optimise)
     cmp = sub.add_parser("compare", help="the paper's model beside the full one, with what "
                          "each correction contributes")
@@ -422,6 +457,8 @@ def build_parser() -> argparse.ArgumentParser:
                      "report (figures embedded), for a design review")
     swp.add_argument("--resume", action="store_true",
                      help="continue the sweep in --csv, skipping its finished points")
+    swp.add_argument("--strict", action="store_true", help="physics warnings (the model "
+                     "outside its range) are errors, exit code 2")
     swp.set_defaults(run=cmd_sweep)
     rel = sub.add_parser("reliability", help="Monte Carlo: the probability that a launch of "
                          "the design meets its requirements (the uncertainty section)")
@@ -447,7 +484,7 @@ def main(argv: list[str] | None = None) -> int:
         code = args.run(args)
         sys.stdout.flush()  # here, where a closed pipe can still be caught
         return code
-    except (ProblemError, UsageError, DataError) as err:
+    except (ProblemError, UsageError, DataError, OutputError) as err:
         if args.debug:
             raise
         print(f"error: {err}", file=sys.stderr)

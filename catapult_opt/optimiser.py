@@ -160,6 +160,11 @@ class OptimisationResult:
         return self._loads
 
     @property
+    def warnings(self) -> tuple:
+        """Where the reported design lies outside the model's range (`validity`)."""
+        return self.verified.performance.warnings if self.verified is not None else ()
+
+    @property
     def failed_counts(self) -> dict:
         """Cord count -> IPOPT's status, for counts whose solve did not converge."""
         if self.search is None:
@@ -195,6 +200,7 @@ class OptimisationResult:
             if self.verified else [],
             "loads": {name: v.to_dict() for name, v in self.loads().items()}
             if self.feasible else None,
+            "warnings": [w.to_dict() for w in self.warnings],
             "solver": self.solver, "diagnosis": self.diagnosis,
         }
 

@@ -13,6 +13,7 @@ from .loads import StructuralLoads, structural_loads
 from .phases import LAUNCH
 from .problem import Problem
 from .simulation import Simulator, Trajectory
+from .validity import input_warnings, result_warnings
 from .vocabulary import REQUIREMENTS
 
 
@@ -51,6 +52,11 @@ class Performance:
         ``release_speed + headwind``.
     loads : StructuralLoads or None
         The loads on the structure, when they were asked for (or limited).
+    unrested : str or None
+        Why the trolley did not come to rest after the farthest point, if it
+        did not (`simulation.Trajectory.unrested`); not a failure.
+    warnings : tuple of validity.ModelWarning
+        Where the launch lies outside the model's range (`validity`).
     """
 
     release_time: float
@@ -68,6 +74,8 @@ class Performance:
     limits: dict
     headwind: float = 0.0
     loads: StructuralLoads | None = None
+    unrested: str | None = None
+    warnings: tuple = ()
 
     @property
     def feasible(self) -> bool:
@@ -101,13 +109,15 @@ class Performance:
             "peak_acceleration_g": self.peak_acceleration_g,
             "farthest_position": self.farthest_position,
             "rail_length": self.rail_length,
-            "rest": {"time": self.rest_time, "position": self.rest_position},
+            "rest": {"time": self.rest_time, "position": self.rest_position,
+                     "not_reached": self.unrested},
             "stall_speed": self.stall_speed,
             "headwind": self.headwind,
             "required_release_speed": self.required_release_speed,
             "margins": dict(self.margins),
             "requirements_met": self.feasible,
             "failure": self.failure,
+            "warnings": [w.to_dict() for w in self.warnings],
         }
         if self.energy is not None:
             d["energy"] = self.energy.to_dict()
@@ -153,13 +163,17 @@ def evaluate(trajectory: Trajectory, problem: Problem, p: np.ndarray,
         _, machine = kinetic_energy(release["x"], release["v"], Params(p), LAUNCH.mode,
                                     problem.fidelity)
         energy = audit(trajectory, float(moving_mass(Params(p), LAUNCH.mode)), float(machine))
+    warnings = (*input_warnings(problem.fidelity, p),
+                *result_warnings(problem.fidelity, p, energy, speed, float(Params(p).headwind),
+                                 problem.simulation.tolerance))
     return Performance(
         release_time=release["t"] if release else nan, release_speed=speed,
         release_position=release["x"] if release else nan, peak_acceleration_g=peak,
         farthest_position=farthest, rail_length=rail,
         rest_time=rest["t"] if rest else nan, rest_position=rest["x"] if rest else nan,
         energy=energy, stall_speed=stall, margins=margins, failure=trajectory.failure,
-        limits=limits, headwind=float(Params(p).headwind), loads=structure)
+        limits=limits, headwind=float(Params(p).headwind), loads=structure,
+        unrested=trajectory.unrested, warnings=warnings)
 
 
 def simulator_for(problem: Problem) -> Simulator:

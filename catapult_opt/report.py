@@ -140,7 +140,8 @@ def simulation_report(problem: Problem, perf: Performance) -> str:
         f"  farthest point     x = {perf.farthest_position:.4f} m; "
         f"rail length needed {perf.rail_length:.4f} m",
         f"  rest               t_k = {_fmt(perf.rest_time, '.4f')} s at "
-        f"x = {_fmt(perf.rest_position, '.4f')} m",
+        f"x = {_fmt(perf.rest_position, '.4f')} m" if perf.unrested is None else
+        f"  rest               not reached: {perf.unrested}",
     ]
     if perf.energy is not None:
         e = perf.energy.to_dict()
@@ -154,11 +155,20 @@ def simulation_report(problem: Problem, perf: Performance) -> str:
     if perf.loads is not None:
         lines += ["", f"Loads on the structure (to {perf.loads.until})"]
         lines += loads_lines({"nominal": perf.loads})
-    lines += ["", "Requirements"] + requirement_lines(perf, problem)
+    lines += ["", "Requirements"] + requirement_lines(perf, problem) + warning_lines(perf)
     fit = cord_fit_lines(problem.launcher.cords.model)
     lines += ([""] + fit if fit else []) + _notes_block(problem, perf.farthest_position)
     verdict = "all requirements hold" if perf.feasible else "REQUIREMENTS NOT MET"
+    if perf.warnings:
+        verdict += " - but the model is outside its range: see the warnings above"
     return "\n".join(lines + ["", verdict])
+
+
+def warning_lines(perf: Performance) -> list[str]:
+    """The physics warnings of a launch (`validity`), as a report section."""
+    if not perf.warnings:
+        return []
+    return ["", "Warnings: the model is outside its range"] + [f"  {w}" for w in perf.warnings]
 
 
 def _ranges(counts: list[int]) -> str:
@@ -179,9 +189,12 @@ def optimisation_report(result) -> str:
     problem, o = result.problem, result.problem.optimisation
     unit, objective = o.objective.unit, o.objective.text
     lines = [f"{problem.name}  (fidelity: {problem.fidelity})", ""]
+    warned = result.verified is not None and result.verified.performance.warnings
     if result.feasible:
         lines.append(f"{objective}: {result.objective:.6g} {unit}   "
-                     "OPTIMUM (verified by simulation)")
+                     "OPTIMUM (verified by simulation)"
+                     + (" - but the model is outside its range: see the warnings below"
+                        if warned else ""))
     elif result.feasible_counts:
         lines.append(f"{objective}: NO VERIFIED OPTIMUM (the simulation does not confirm "
                      "the NLP; see below)")
@@ -232,6 +245,7 @@ def optimisation_report(result) -> str:
         else:
             lines += ["", "Requirements, from the simulation"] + requirement_lines(
                 perf, problem, tol)
+        lines += warning_lines(perf)
     if result.feasible:
         lines += ["", "Loads on the structure (the optimum simulated to rest"
                       + (", the largest over the scenarios)" if problem.scenarios else ")")]
@@ -331,8 +345,11 @@ def sweep_report(result) -> str:
     n = len(result.rows) or 1
     counts = {s: result.count(s) for s in dict.fromkeys(r["status"] for r in result.rows)}
     iterations = sum(r["iterations"] for r in result.rows)
+    warned = sum("warning: " in (r.get("message") or "") for r in result.rows)
     lines += ["", "Points: " + ", ".join(f"{k} {v}" for k, v in counts.items())
               + (f" ({result.resumed} read back from the CSV)" if result.resumed else ""),
+              *[f"Warnings: {warned} point(s) outside the model's range (the message column "
+                "says why)"] * bool(warned),
               f"Time: {result.wall_time:.2f} s in this run with {result.settings.workers} "
               f"worker(s)"
               + (f" of the Dask cluster at {result.settings.scheduler}"

@@ -46,10 +46,10 @@ from .arguments import (
 )
 from .continuation import SweepMemory
 from .errors import ClusterError, GridError, ProblemError, SweepError
-from .files import write_atomic
 from .problem import Problem, from_dict
 from .progress import Progress
 from .schema import leaf_spec
+from .sweep_csv import SweepCsv, resume_rows
 from .sweep_grid import Axis, axes_of, serpentine
 from .sweep_table import (
     TASKS,
@@ -59,9 +59,7 @@ from .sweep_table import (
     design_columns,
     digest,
     figure_columns,
-    finished_rows,
-    read_csv,
-    rows_to_csv,
+    message_column,
 )
 from .vocabulary import design_of
 
@@ -146,7 +144,7 @@ class PointSolver:
         return {"status": status, "verified": perf.feasible, "objective": None,
                 **figure_columns(perf), **design_columns(design), "solves": 0,
                 "iterations": 0, "solve_time": 0.0, "start": "-",
-                "message": perf.failure or ""}
+                "message": message_column(perf.failure or "", perf)}
 
     def _optimise(self, problem: Problem, values: dict) -> dict:
         attempts = []
@@ -182,7 +180,7 @@ class PointSolver:
                    else {})
         return {"status": status, "verified": bool(result.feasible),
                 "objective": result.objective, **figures, **design_columns(result.design),
-                "message": "; ".join(result.diagnosis), **counts}
+                "message": message_column("; ".join(result.diagnosis), perf), **counts}
 
 
 def _infeasible(result) -> bool:
@@ -360,35 +358,25 @@ def _sweep(*args) -> SweepResult:
     problems = _validate_points(problem, points)
     tag = digest(problem, task)
     done: dict[int, dict] = {}
-    if resume and Path(csv_path).exists():
-        done = finished_rows(read_csv(csv_path, axes), axes, points, tag, csv_path)
+    store = SweepCsv(csv_path, columns_of(axes))  # locked: a second writer is refused
+    try:
+        if resume and Path(csv_path).exists():
+            done = resume_rows(csv_path, axes, points, tag, task)
+    except BaseException:
+        store.close([])
+        raise
     settings = SweepSettings(task, workers or 1, scheduler_name(scheduler))
     result = SweepResult(problem, axes, settings, [], resumed=len(done))
     pending = [(i, values) for i, values in enumerate(points) if i not in done]
     bar = Progress(len(points), f"sweep {problem.name}", enabled=progress)
     t0 = time.perf_counter()
 
-    writes = {"cost": 0.0, "end": 0.0, "dirty": False}
-
-    def save(force: bool = False) -> None:
-        """Rewrite the CSV, unless writing would take more than ~10 % of the time.
-
-        Small sweeps are written after every point; a huge CSV is rewritten at
-        most every ten times its own write time, and always at the end.
-        """
-        writes["dirty"] = True
-        now = time.perf_counter()
-        if csv_path is None or not force and now - writes["end"] < 10 * writes["cost"]:
-            return
-        write_atomic(csv_path, rows_to_csv([done[i] for i in sorted(done)], result.columns))
-        writes.update(cost=time.perf_counter() - now, end=time.perf_counter(), dirty=False)
-
     def record(row: dict) -> None:
         if row["point"] in done:  # sent again by a task that Dask ran a second time
             return
         done[row["point"]] = row
         result.solved.append(row["point"])
-        save()
+        store.save([done[i] for i in sorted(done)])
         bar.update(len(done))
         if on_row is not None:
             on_row(row, len(done), len(points))
@@ -417,15 +405,14 @@ def _sweep(*args) -> SweepResult:
                                    problem.document, problem.source, task, record)
     except KeyboardInterrupt as err:
         signum = getattr(err, "signum", signal.SIGINT)
-        if writes["dirty"]:
-            save(force=True)
-        result.rows = [done[i] for i in sorted(done)]
+        result.rows = [done[i] for i in sorted(done)]  # the CSV: written as the sweep ends
         raise SweepInterrupted(signum, result, len(points), csv_path) from None
     finally:
-        if writes["dirty"]:
-            save(force=True)  # also on an error: every finished point kept
+        # also on Ctrl-C or an error: every finished point written (or rescued)
+        store.close([done[i] for i in sorted(done)])
         bar.close()
         result.wall_time = time.perf_counter() - t0
+    store.check()
     result.rows = [done[i] for i in sorted(done)]
     return result
 

@@ -14,7 +14,7 @@ catapult:
   trolley_mass: 20.0       # kg
   elevation: 15.0          # deg
   friction: 0.1
-  pulley_offset: 0.25      # m
+  pulley_offset: 0.2       # m
   brake_force: 4000.0      # N (first guess)
   release_position: -0.6737  # m (first guess)
 cords:

@@ -170,7 +170,7 @@ BAD = [
     ("a full-model input under paper", {"cords.mass": {"normal": [200, 10]}},
      ["uncertainty.cords.mass", "fidelity full"]),
     ("centre outside the range", {"uav.mass": {"normal": [-5, 1]}},
-     ["uncertainty.uav.mass.normal", "centre -5", "> 0"]),
+     ["uncertainty.uav.mass.normal", "centre -5", "(0, 10000] (kg)"]),
     ("truncation far in the tail", {"uav.mass": {"truncated_normal": [175, 1, 190, 200]}},
      ["uncertainty.uav.mass.truncated_normal", "holds only"]),
     ("mode outside", {"catapult.friction": {"triangular": [0.1, 0.3, 0.2]}},
