@@ -17,7 +17,9 @@ import catapult_opt
 from catapult_opt import ProblemError
 from catapult_opt.sweep_grid import axis
 
-DOCS = Path(__file__).resolve().parents[1] / "docs" / "python-api.md"
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs" / "python-api.md"
+README = ROOT / "README.md"
 
 
 @pytest.fixture(scope="module")
@@ -189,12 +191,14 @@ def test_a_bad_scheduler_address_is_refused_naming_it(monkeypatch):
         catapult_opt.sweep("paper_max_mass", {"uav.mass": [170]}, scheduler="tcp://127.0.0.1:9")
 
 
-def test_the_python_example_of_the_docs_runs_with_numpy_inputs_and_a_pivot(capsys):
-    """The docs' notebook example, as a user runs it: no conversion by hand."""
-    blocks = re.findall(r"```python\n(.*?)```", DOCS.read_text(encoding="utf-8"), re.S)
+@pytest.mark.parametrize("page", [README, DOCS], ids=["README", "docs"])
+def test_the_python_example_runs_with_numpy_inputs_and_a_pivot(page, tmp_path, monkeypatch):
+    """The README's (and the docs') notebook example, as a user runs it: no conversion by hand."""
+    monkeypatch.chdir(tmp_path)  # it writes a report
+    blocks = re.findall(r"```python\n(.*?)```", page.read_text(encoding="utf-8"), re.S)
     assert blocks
     namespace = {}
-    exec(compile("\n".join(blocks), str(DOCS), "exec"), namespace)  # noqa: S102
+    exec(compile("\n".join(blocks), str(page), "exec"), namespace)  # noqa: S102
     envelope = namespace["envelope"]
     assert list(envelope.columns) == [8, 20]
     # the paper's 30 m/s with 20 cords: 176.4 kg (README: the launch envelope)
