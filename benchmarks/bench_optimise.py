@@ -122,6 +122,31 @@ def main() -> None:
               f"{(t_build + cold) / t_peer:17.2f}x")
     print(f"  iterations: one NLP cold {one_cold.iterations}, warm {one_warm.iterations}; "
           f"optimise() {full.solver['solves']} solves, {full.solver['iterations']} iterations")
+    compiled_nlp(structure, problem, params, fixed, w0, optimum, runs, t_peer, full)
+
+
+def compiled_nlp(structure, problem, params, fixed, w0, optimum, runs, t_peer, built) -> None:
+    """The same with the NLP loaded from `catapult-opt compile`'s library, if there is one."""
+    from catapult_opt import nlp_cache
+
+    if nlp_cache.load(structure) is None:
+        print("\n  (no compiled NLP: run `catapult-opt compile paper_min_rail` first to time it)")
+        return
+    t_load, nlp = median_time(lambda: nlp_cache.load(structure), 3)
+    t_cold, cold = median_time(lambda: nlp.solve(params, fixed, w0), runs)
+    t_warm, _ = median_time(
+        lambda: nlp.solve(params, fixed, optimum.w, (optimum.lam_x, optimum.lam_g)), runs)
+
+    def optimise_cold():
+        opt_module._NLPS.clear()  # loaded again, as a fresh process would
+        return opt_module.Optimiser().optimise(problem)
+    t_full, full = median_time(optimise_cold, runs)
+    same = (full.design == built.design and full.verified.ok)
+    print(f"\ncompiled NLP (catapult-opt compile): load {t_load:.4f} s; same optimum: {same}")
+    print(f"  {'one NLP at the optimum count':<42} {t_cold:8.4f} {t_warm:8.4f} "
+          f"{t_peer / t_warm:9.1f}x {(t_load + t_cold) / t_peer:17.2f}x")
+    print(f"  {'optimise(), load included':<42} {t_full:8.4f} {'':>8} {'':>10} "
+          f"{t_full / t_peer:17.2f}x")
 
 
 if __name__ == "__main__":

@@ -94,7 +94,7 @@ def compiled(functions: list[ca.Function], name: str) -> dict[str, ca.Function] 
     library = keyed_path(name, code, cc, *FLAGS, suffix=".so")
     if not library.is_file():
         try:
-            _compile(code, cc, library)
+            compile_library(code, cc, library)
         except (OSError, subprocess.CalledProcessError) as err:
             detail = getattr(err, "stderr", None) or str(err)
             warnings.warn(f"compiling {name} with {cc} failed ({str(detail).strip()[:200]}); "
@@ -108,17 +108,21 @@ def compiled(functions: list[ca.Function], name: str) -> dict[str, ca.Function] 
         return None
 
 
-def _compile(code: str, cc: str, library: Path) -> None:
-    """Compile ``code`` into ``library``, through a temporary file and a rename.
+def compile_library(code: str | tuple[str, ...], cc: str, library: Path,
+                    flags: tuple = FLAGS) -> None:
+    """Compile ``code`` (one translation unit or several) into ``library``.
 
-    Two processes compiling the same library at once each write their own
-    temporary file; the rename makes either result appear whole.
+    Through temporary files and a rename: two processes compiling the same
+    library at once each write their own; the rename makes either result
+    appear whole.
     """
+    units = (code,) if isinstance(code, str) else code
     library.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=library.parent) as tmp:
-        c_file = Path(tmp) / "code.c"
-        c_file.write_text(code, encoding="utf-8")
+        c_files = [Path(tmp) / f"code{k}.c" for k in range(len(units))]
+        for c_file, text in zip(c_files, units):
+            c_file.write_text(text, encoding="utf-8")
         out = Path(tmp) / library.name
-        subprocess.run([cc, *FLAGS, str(c_file), "-o", str(out), "-lm"], check=True,
+        subprocess.run([cc, *flags, *map(str, c_files), "-o", str(out), "-lm"], check=True,
                        capture_output=True, text=True)
         os.replace(out, library)

@@ -231,6 +231,31 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def cmd_compile(args) -> int:
+    from . import nlp_cache
+    from .optimiser import structure_of
+
+    path, problem = _problem(args)
+    if problem.optimisation is None:
+        raise ProblemError(str(path), ["optimise: missing section; compile needs an "
+                                       "optimisation problem"])
+    structure = structure_of(problem)
+    library, _ = nlp_cache.paths(structure)
+    if nlp_cache.load(structure) is not None:
+        print(f"{problem.name}: its NLP is compiled already ({library})")
+        return 0
+    print(f"{problem.name}: compiling its NLP (grid {'/'.join(map(str, structure.grid.intervals))}"
+          f" x {structure.grid.substeps} RK4 steps, {structure.scenarios} scenario(s)) with "
+          f"{nlp_cache.LEVEL}, once: about 20 s a scenario ...", flush=True)
+    try:
+        library, seconds = nlp_cache.compile_nlp(structure)
+    except RuntimeError as err:
+        raise UsageError(str(err)) from None
+    print(f"compiled in {seconds:.0f} s: {library}\noptimise and sweep now load it instead of "
+          "building the NLP")
+    return 0
+
+
 def cmd_calibrate(args) -> int:
     from .calibration import calibrate
     from .calibration_plots import calibration_figures
@@ -460,6 +485,10 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--strict", action="store_true", help="physics warnings (the model "
                      "outside its range) are errors, exit code 2")
     swp.set_defaults(run=cmd_sweep)
+    cpl = sub.add_parser("compile", help="compile the problem's NLP to C once, kept on disk, "
+                         "so that optimise and sweep load it instead of building it")
+    cpl.add_argument("problem", help="problem file with an optimise section, or a shipped name")
+    cpl.set_defaults(run=cmd_compile)
     rel = sub.add_parser("reliability", help="Monte Carlo: the probability that a launch of "
                          "the design meets its requirements (the uncertainty section)")
     rel.add_argument("problem", help="problem file with an uncertainty section, or the name "

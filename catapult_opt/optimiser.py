@@ -32,9 +32,12 @@ _NLPS: dict[Structure, LaunchNLP] = {}
 
 
 def nlp_for(structure: Structure) -> LaunchNLP:
-    """The NLP of a structure, built on first use and kept for the process."""
+    """The NLP of a structure: compiled code from the disk cache (`nlp_cache`) if there is
+    any for it, else built; kept for the process."""
     if structure not in _NLPS:
-        _NLPS[structure] = LaunchNLP(structure)
+        from . import nlp_cache
+
+        _NLPS[structure] = nlp_cache.load(structure) or LaunchNLP(structure)
     return _NLPS[structure]
 
 
@@ -455,17 +458,15 @@ class Optimiser:
         if warm is not None and warm.search is not None:
             grid = warm.search.grid
         start = (self.solves, self.iterations, self.solve_time)
-        build_time, refinements = 0.0, 0
+        build_time, refinements, compiled = 0.0, 0, True
         while True:
-            structure = Structure(problem.fidelity, space.free, o.objective.text,
-                                  problem.launcher.uav.stall_speed is None, grid, settings.ipopt,
-                                  len(cases), o.worst, nlp_requirements(cases),
-                                  o.anchor[0] if o.anchor else None)
+            structure = structure_of(problem, grid)
             if warm is not None and (warm.search is None or warm.search.structure != structure):
                 warm = None
             built = structure not in _NLPS
             nlp = nlp_for(structure)
             build_time += nlp.build_time if built else 0.0
+            compiled = compiled and nlp.is_compiled
             cold = ColdStart(nlp, simulator, p0, space.scale)
             if warm is not None:
                 scale = warm.search.objective_scale
@@ -492,6 +493,7 @@ class Optimiser:
             grid, refinements, warm = grid.refined(), refinements + 1, None
         stats = {"solves": self.solves - start[0], "iterations": self.iterations - start[1],
                  "time": self.solve_time - start[2], "build_time": build_time,
+                 "compiled": compiled,
                  "grid": {"intervals": list(grid.intervals), "substeps": grid.substeps},
                  "refinements": refinements}
         if not feasible:
@@ -591,6 +593,16 @@ def nlp_parameters(nlp: LaunchNLP, problem: Problem, space: DesignSpace,
     cases = scenario_problems(problem)
     return nlp.parameters([parameter_values(c.launcher) for _, c in cases], space.scale,
                           [nlp_settings(c, objective_scale) for _, c in cases])
+
+
+def structure_of(problem: Problem, grid: ShootingGrid | None = None) -> Structure:
+    """The NLP structure of an optimisation problem, on its own grid or on ``grid``."""
+    o = problem.optimisation
+    cases = scenario_problems(problem)
+    return Structure(problem.fidelity, DesignSpace.of(problem).free, o.objective.text,
+                     problem.launcher.uav.stall_speed is None, grid or o.grid, o.search.ipopt,
+                     len(cases), o.worst, nlp_requirements(cases),
+                     o.anchor[0] if o.anchor else None)
 
 
 def nlp_requirements(cases: list) -> tuple[str, ...]:

@@ -119,6 +119,11 @@ def model_notes(problem: Problem, farthest_position: float | None = None) -> lis
     return notes
 
 
+def _nlp_source(solver: dict) -> str:
+    """How the NLP came: built in CasADi, or loaded compiled (`catapult-opt compile`)."""
+    return "loaded compiled" if solver.get("compiled") else "build"
+
+
 def _notes_block(problem: Problem, farthest_position: float | None) -> list[str]:
     import textwrap
 
@@ -255,7 +260,7 @@ def optimisation_report(result) -> str:
     lines += _notes_block(problem, check.performance.farthest_position if check else None)
     s = result.solver
     lines += ["", f"Solver: {s['solves']} IPOPT solves, {s['iterations']} iterations, "
-                  f"{s['time']:.3f} s (NLP build {s['build_time']:.3f} s); grid "
+                  f"{s['time']:.3f} s (NLP {_nlp_source(s)} {s['build_time']:.3f} s); grid "
                   f"{'/'.join(map(str, s['grid']['intervals']))} intervals x "
                   f"{s['grid']['substeps']} RK4 steps, {s['refinements']} refinement(s)"]
     return "\n".join(lines)

@@ -455,7 +455,8 @@ def optimisation_report(result: OptimisationResult, trajectory: Trajectory | Non
         ("IPOPT solves", cell(s["solves"], "", "", "solver.solves"), ""),
         ("IPOPT iterations", cell(s["iterations"], "", "", "solver.iterations"), ""),
         ("solve time", cell(s["time"], ".3f", "s", "solver.time"), "this run"),
-        ("NLP build time", cell(s["build_time"], ".3f", "s", "solver.build_time"), ""),
+        ("NLP build time", cell(s["build_time"], ".3f", "s", "solver.build_time"),
+         "loaded compiled (catapult-opt compile)" if s.get("compiled") else "built in CasADi"),
         ("shooting grid", cell("/".join(map(str, s["grid"]["intervals"]))
                                + f" intervals x {s['grid']['substeps']} RK4 steps"), ""),
         ("refinements", cell(s["refinements"], "", "", "solver.refinements"), "")])]))

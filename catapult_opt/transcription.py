@@ -194,6 +194,10 @@ def suffix(k: int) -> str:
     return "" if k == 0 else f"@{k}"
 
 
+#: nlpsol's options for derivative functions, and the functions a solver made for them
+_DERIVATIVES = {"grad_f": "nlp_grad_f", "jac_g": "nlp_jac_g", "hess_lag": "nlp_hess_l"}
+
+
 class LaunchNLP:
     """The multiple-shooting NLP of one `Structure`, with IPOPT solvers."""
 
@@ -213,6 +217,7 @@ class LaunchNLP:
         self._build()
         self._solvers: dict[bool, ca.Function] = {}
         self._lagrangian: ca.Function | None = None
+        self._library: str | None = None  # compiled code, when loaded from `nlp_cache`
         self._bounds: dict[tuple, Bounds] = {}
         self._solver(warm=False)
         self.build_time = time.perf_counter() - t0
@@ -403,26 +408,71 @@ class LaunchNLP:
         figures.update(highest=ca.mmax(ca.fabs(a_nodes)), parameters=p_vec)
         return figures, [durations, *states, slack, peak], slack
 
-    def lagrangian_gradient(self, sol: Solution) -> NlpParameters:
-        """dL/dp at a solution, L = f + lam_g' g: each parameter's effect on the optimum.
-
-        By the envelope theorem this is the derivative of the optimal objective
-        (in the NLP's scaling) with respect to each parameter, the active set
-        held; built on first use.
-        """
+    def lagrangian_function(self) -> ca.Function:
+        """``(w, lam_g, p) -> dL/dp`` with L = f + lam_g' g, built on first use."""
         if self._lagrangian is None:
             lam = self.SYM.sym("lam_g", self.nlp["g"].numel())
             lagrangian = self.nlp["f"] + ca.dot(lam, self.nlp["g"])
             self._lagrangian = ca.Function("dLdp", [self.nlp["x"], lam, self.nlp["p"]],
                                            [ca.gradient(lagrangian, self.nlp["p"])])
-        out = self._lagrangian(sol.w, sol.lam_g, sol.parameters.dm())
+        return self._lagrangian
+
+    def lagrangian_gradient(self, sol: Solution) -> NlpParameters:
+        """dL/dp at a solution, L = f + lam_g' g: each parameter's effect on the optimum.
+
+        By the envelope theorem this is the derivative of the optimal objective
+        (in the NLP's scaling) with respect to each parameter, the active set
+        held.
+        """
+        out = self.lagrangian_function()(sol.w, sol.lam_g, sol.parameters.dm())
         return NlpParameters(self.parameter_names, np.asarray(out).ravel())
 
     def _solver(self, warm: bool) -> ca.Function:
+        """IPOPT with the cold- or the warm-start options, set up on first use."""
         if warm not in self._solvers:
-            opts = self.structure.ipopt.options(warm)
-            self._solvers[warm] = ca.nlpsol("launch", "ipopt", self.nlp, opts)
+            opts = dict(self.structure.ipopt.options(warm))
+            other = self._solvers.get(not warm)
+            if other is not None and self._library is None:
+                # the same derivatives: generating them is most of a solver's set-up
+                # (0.32 s of 0.39 s on robust_min_rail), so the second one reuses them
+                opts.update({option: other.get_function(name)
+                             for option, name in _DERIVATIVES.items()})
+            self._solvers[warm] = ca.nlpsol("launch", "ipopt", self._library or self.nlp, opts)
         return self._solvers[warm]
+
+    # -- a compiled NLP (`nlp_cache`) ---------------------------------------------
+    @property
+    def is_compiled(self) -> bool:
+        """Whether this NLP runs compiled code loaded from `nlp_cache`."""
+        return self._library is not None
+
+    def layout(self) -> dict:
+        """What an NLP loaded from compiled code needs besides the code: its layout."""
+        return {"blocks": {k: [v.start, v.stop] for k, v in self._blocks.items()},
+                "size": self._size, "lbg": np.asarray(self.lbg).ravel().tolist(),
+                "ubg": np.asarray(self.ubg).ravel().tolist()}
+
+    @classmethod
+    def compiled(cls, structure: Structure, library: str, layout: dict) -> LaunchNLP:
+        """The NLP of ``structure`` from a compiled library and its layout, built nothing."""
+        t0 = time.perf_counter()
+        nlp = cls.__new__(cls)
+        nlp.structure = structure
+        nlp.objective = (CHANGE if structure.objective == CHANGE.text
+                         else OBJECTIVES[structure.objective])
+        nlp.dynamics = Dynamics(structure.fidelity)
+        nlp.n_states = 3 if nlp.objective.figure == "efficiency" else 2
+        nlp.parameter_names = NlpParameters.layout(structure.free, structure.scenarios)
+        nlp._blocks = {k: slice(a, b) for k, (a, b) in layout["blocks"].items()}
+        nlp._size = int(layout["size"])
+        nlp.lbg, nlp.ubg = ca.DM(layout["lbg"]), ca.DM(layout["ubg"])
+        nlp._library, nlp.nlp = library, None
+        nlp._solvers, nlp._bounds = {}, {}
+        nlp._figures = ca.external("figures", library)
+        nlp._lagrangian = ca.external("dLdp", library)
+        nlp._solver(warm=False)
+        nlp.build_time = time.perf_counter() - t0
+        return nlp
 
     # -- solving ---------------------------------------------------------------
     def bounds(self, lower: dict, upper: dict, scale: np.ndarray) -> Bounds:

@@ -211,8 +211,13 @@ def test_a_pool_worker_killed_mid_sweep_is_replaced_for_its_points_not_back(tmp_
     out = tmp_path / "pool.csv"
     killed = []
 
+    seen = {0: 0, 1: 0}  # rows back from each run of 30 points
+
     def kill_once(row, done, total):
-        if done == 12 and not killed:
+        # Kill once both processes are mid-run, whichever starts first: a process
+        # killed before its first row or after its last would not be replaced mid-run.
+        seen[row["point"] // 30] += 1
+        if not killed and min(seen.values()) >= 3 and max(seen.values()) <= 15:
             victim = multiprocessing.active_children()[0]
             os.kill(victim.pid, signal.SIGKILL)
             killed.append(victim)

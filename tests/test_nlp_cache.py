@@ -1,0 +1,80 @@
+"""``catapult-opt compile``: an NLP compiled to C gives the optimum of the NLP built in CasADi.
+
+The reference is the same NLP evaluated in CasADi's virtual machine (built
+symbolically in this process); a coarse grid keeps the compilation to a few
+seconds.
+"""
+
+import pytest
+
+from catapult_opt import nlp_cache, optimiser
+from catapult_opt.cache import compiler
+from catapult_opt.cli import main
+from catapult_opt.optimiser import Optimiser, structure_of
+from catapult_opt.problem import from_dict, load_problem
+
+pytestmark = pytest.mark.skipif(compiler() is None, reason="needs a C compiler")
+
+#: compiled C and CasADi's virtual machine differ by rounding only
+REL = 1e-8
+
+
+@pytest.fixture
+def coarse(tmp_path, monkeypatch):
+    """paper_min_rail on a 4/2/2 grid, with the cache in a fresh directory."""
+    monkeypatch.setenv("CATAPULT_OPT_CACHE", str(tmp_path / "cache"))
+    doc = dict(load_problem("paper_min_rail").document)
+    doc["optimise"] = dict(doc["optimise"], intervals={"power_stroke": 4, "inertial_run": 2,
+                                                       "braking": 2}, substeps=1)
+    problem = from_dict(doc)
+    path = tmp_path / "coarse.yaml"
+    import yaml
+
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    yield problem, path
+    for structure in [s for s, nlp in optimiser._NLPS.items() if nlp._library]:
+        del optimiser._NLPS[structure]  # its library goes with tmp_path
+
+
+def test_a_compiled_nlp_gives_the_optimum_of_the_built_one(coarse, capsys):
+    problem, path = coarse
+    structure = structure_of(problem)
+    optimiser._NLPS.pop(structure, None)
+    built = Optimiser().optimise(problem)
+    assert nlp_cache.load(structure) is None  # nothing compiled yet
+
+    assert main(["compile", str(path)]) == 0
+    assert "compiled in" in capsys.readouterr().out
+    optimiser._NLPS.pop(structure, None)
+    loaded = Optimiser().optimise(problem)
+    nlp = optimiser._NLPS[structure]
+    assert nlp._library is not None and nlp.build_time < 0.1  # loaded, not built
+
+    assert loaded.verified.ok and built.verified.ok
+    assert loaded.feasible_counts == built.feasible_counts
+    assert [b[:2] for b in loaded.verified.binding(1e-3)] == \
+        [b[:2] for b in built.verified.binding(1e-3)]
+    for name, value in built.design.items():
+        assert loaded.design[name] == pytest.approx(value, rel=REL), name
+    assert loaded.objective == pytest.approx(built.objective, rel=REL)
+    assert main(["compile", str(path)]) == 0  # a second time: found, not compiled again
+    assert "compiled already" in capsys.readouterr().out
+
+
+def test_a_library_of_other_code_is_not_loaded(coarse, monkeypatch):
+    problem, _ = coarse
+    structure = structure_of(problem)
+    nlp_cache.compile_nlp(structure)
+    assert nlp_cache.load(structure) is not None
+    monkeypatch.setattr(nlp_cache, "LEVEL", "-O0")  # as if the code had changed
+    assert nlp_cache.load(structure) is None
+    library, layout = nlp_cache.paths(structure)
+    assert not library.exists()
+
+
+def test_without_a_compiler_compile_says_so(coarse, monkeypatch, capsys):
+    _, path = coarse
+    monkeypatch.setenv("CC", "no-such-cc")
+    assert main(["compile", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "no C compiler found" in err and "Traceback" not in err
