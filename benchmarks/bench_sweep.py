@@ -98,9 +98,14 @@ def size_sweeps(runs: int, sizes: list[int]) -> None:
                 problem.with_values({"uav.mass": x}), rtol=USER_RTOL, atol=USER_RTOL,
                 ftol=USER_FTOL, memo=False) for x in m], 1)
             theirs[n] += t
+    from catapult_opt import nlp_cache
+    from catapult_opt.optimiser import structure_of
+
+    how = ("loaded from `catapult-opt compile`'s library" if nlp_cache.load(
+        structure_of(problem)) is not None else "built in CasADi (no compiled NLP cached)")
     print(f"paper_min_rail, uav.mass = 150..178 kg, build included, one process; medians of "
           f"{runs} rounds; peer: solve_ivp RK45 rtol {USER_RTOL:g}, SLSQP ftol {USER_FTOL:g}, "
-          "no shared cache")
+          f"no shared cache; the NLP {how}")
     print(f"  {'points':>6} {'catapult_opt':>22} {'ms/point':>9} {'peer':>22} {'ms/point':>9} "
           f"{'ratio':>7} {'solves/pt':>9}")
     for n in sizes:

@@ -68,8 +68,10 @@ def deferred() -> Iterator[None]:
 
     The previous handlers come back at the end.  A signal recorded but not
     yet acted on when the outermost block ends without an error raises
-    `Interrupted` there.  Outside the main thread (where Python cannot set
-    handlers) the block runs with the handlers as they are.
+    `Interrupted` there.  A signal the process was started ignoring (a
+    background job of a script ignores SIGINT) stays ignored, as the shell
+    meant.  Outside the main thread (where Python cannot set handlers) the
+    block runs with the handlers as they are.
     """
     global _depth
     if threading.current_thread() is not threading.main_thread():
@@ -77,6 +79,7 @@ def deferred() -> Iterator[None]:
         return
     outermost = _depth == 0
     previous = {s: signal.getsignal(s) for s in SIGNALS} if outermost else {}
+    previous = {s: h for s, h in previous.items() if h is not signal.SIG_IGN}
     for s in previous:
         signal.signal(s, _record)
     _depth += 1

@@ -44,6 +44,15 @@ def test_twenty_random_sigints_stop_a_one_worker_sweep_within_2_s(tmp_path, caps
     # Random moments over the sweep: loading the problem, building the NLP (cleared
     # before each trial), inside IPOPT solves and CVODES simulations, between points.
     rng = random.Random(20)
+    # as in a terminal (a background job of a script starts with SIGINT ignored)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _twenty_sigints(rng, tmp_path, capsys)
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
+def _twenty_sigints(rng, tmp_path, capsys):
     for trial in range(20):
         out = tmp_path / f"sweep{trial}.csv"
         _NLPS.clear()
@@ -94,6 +103,20 @@ def test_sigterm_stops_a_cli_sweep_with_exit_143_and_resume_finishes(workers, tm
     assert resume[:2] == ["catapult-opt", "sweep"] and resume[-1] == "--resume"
     assert main(resume[1:]) == 0  # the printed command, in this process
     assert [int(r["point"]) for r in _kept(out)] == list(range(len(POINTS)))
+
+
+def test_a_signal_ignored_by_the_parent_stays_ignored():
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with interrupts.deferred():
+            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+            assert signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL  # recorded
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.01)
+            interrupts.check()  # nothing was recorded
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, before)
 
 
 def test_a_signal_recorded_after_the_last_check_still_interrupts():

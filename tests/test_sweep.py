@@ -271,7 +271,10 @@ def test_ctrl_c_of_a_two_worker_cli_sweep_keeps_its_points_and_resume_finishes(t
     out = tmp_path / "sweep.csv"
     args = [sys.executable, "-m", "catapult_opt", "sweep", "paper_max_mass", "--vary",
             "uav.stall_speed=20:27:60", "--workers", "2", "--csv", str(out)]
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # Ctrl-C as in a terminal: a background job of a script (a CI run) starts with
+    # SIGINT ignored, which the sweep respects
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and proc.poll() is None:
         if out.exists() and len(out.read_text().splitlines()) >= 4:  # header + 3 points
