@@ -1,7 +1,7 @@
 """A 36-point mass sweep of paper_min_rail: catapult_opt (1 and 2 workers) and the scipy peer.
 
-    python benchmarks/bench_sweep.py [--runs 3] [--points 36] [--envelope-runs 5]
-                                     [--envelope-only]
+    python benchmarks/bench_sweep.py [--runs 3] [--points 36] [--sizes 24,96,240]
+                                     [--envelope-runs 5] [--envelope-only | --sizes-only]
 
 uav.mass runs from 120 to 190 kg.  catapult_opt solves each point the way
 ``optimise`` does (the relaxation, the two frontier solves that bound the
@@ -144,10 +144,14 @@ def main() -> None:
                     help="rounds of the 164-point envelope study (0: skip it)")
     ap.add_argument("--envelope-only", action="store_true",
                     help="only the envelope study, not the mass sweeps against the peers")
+    ap.add_argument("--sizes-only", action="store_true",
+                    help="only the build-included mass sweeps at --sizes")
     args = ap.parse_args()
     if args.sizes and not args.envelope_only:
         size_sweeps(args.runs, [int(n) for n in args.sizes.split(",")])
         print()
+        if args.sizes_only:
+            return
     if not args.envelope_only:
         mass_sweep(args)
     if args.envelope_runs:
