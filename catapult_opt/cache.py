@@ -15,9 +15,11 @@ The cache directory is ``$CATAPULT_OPT_CACHE`` if set, else
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import shutil
+import signal
 import subprocess
 import tempfile
 import warnings
@@ -123,6 +125,25 @@ def compile_library(code: str | tuple[str, ...], cc: str, library: Path,
         for c_file, text in zip(c_files, units):
             c_file.write_text(text, encoding="utf-8")
         out = Path(tmp) / library.name
-        subprocess.run([cc, *flags, *map(str, c_files), "-o", str(out), "-lm"], check=True,
-                       capture_output=True, text=True)
+        _run([cc, *flags, *map(str, c_files), "-o", str(out), "-lm"])
         os.replace(out, library)
+
+
+def _run(command: list[str]) -> None:
+    """Run the compiler; on an interrupt, end it and the processes it started.
+
+    The compiler driver runs its passes (cc1, as, ld) as child processes, in
+    a session of their own here, so that Ctrl-C or a kill of this process
+    stops them all rather than leaving them compiling into a deleted folder.
+    """
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    try:
+        _, stderr = proc.communicate()
+    except BaseException:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        raise
+    if proc.returncode:
+        raise subprocess.CalledProcessError(proc.returncode, command, stderr=stderr)

@@ -244,11 +244,15 @@ def cmd_compile(args) -> int:
     if nlp_cache.load(structure) is not None:
         print(f"{problem.name}: its NLP is compiled already ({library})")
         return 0
-    print(f"{problem.name}: compiling its NLP (grid {'/'.join(map(str, structure.grid.intervals))}"
-          f" x {structure.grid.substeps} RK4 steps, {structure.scenarios} scenario(s)) with "
-          f"{nlp_cache.LEVEL}, once: about 20 s a scenario ...", flush=True)
+
+    def announce() -> None:
+        grid = "/".join(map(str, structure.grid.intervals))
+        print(f"{problem.name}: compiling its NLP (grid {grid} x {structure.grid.substeps} RK4 "
+              f"steps, {structure.scenarios} scenario(s)) with {nlp_cache.LEVEL}, once: about "
+              f"{nlp_cache.SECONDS[problem.fidelity]} s a scenario ...", flush=True)
+
     try:
-        library, seconds = nlp_cache.compile_nlp(structure)
+        library, seconds = nlp_cache.compile_nlp(structure, on_start=announce)
     except RuntimeError as err:
         raise UsageError(str(err)) from None
     print(f"compiled in {seconds:.0f} s: {library}\noptimise and sweep now load it instead of "
@@ -395,6 +399,10 @@ def cmd_list(args) -> int:
             commands.append("optimise")
         if problem.fidelity != "paper":
             commands.append("compare")
+        if problem.uncertainty is not None:
+            commands.append("reliability")
+        if problem.calibration is not None:
+            commands.append("calibrate")
         study = (f"; a study of {' x '.join(a.path for a in problem.sweep.axes)}"
                  if problem.sweep is not None else "")
         print(f"  {name:<{width}}  {problem.name}{study} ({', '.join(commands)})")
@@ -492,7 +500,8 @@ def build_parser() -> argparse.ArgumentParser:
     rel = sub.add_parser("reliability", help="Monte Carlo: the probability that a launch of "
                          "the design meets its requirements (the uncertainty section)")
     rel.add_argument("problem", help="problem file with an uncertainty section, or the name "
-                     "of a shipped one (paper_reliability)")
+                     "of a shipped one (paper_reliability); its design as written (for an "
+                     "optimum: optimise P --design OUT, then reliability OUT)")
     rel.add_argument("--samples", type=int, metavar="N", help="launches simulated (default "
                      "1000)")
     rel.add_argument("--seed", type=int, metavar="S", help="seed of the draws (default 0)")

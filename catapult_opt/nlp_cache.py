@@ -20,7 +20,9 @@ from __future__ import annotations
 import hashlib
 import json
 import subprocess
+import tempfile
 import time
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 
@@ -31,8 +33,10 @@ from .transcription import LaunchNLP, Structure
 #: the modules an NLP is built from: a change to any of them is a new cache key
 SOURCES = ("atmosphere.py", "dynamics.py", "energy.py", "phases.py", "settings.py",
            "transcription.py", "vocabulary.py")
-#: optimisation level: the whole NLP at -O1 compiles in about a minute, once
+#: optimisation level of the compiler
 LEVEL = "-O1"
+#: seconds a scenario takes to compile at LEVEL, by fidelity (measured on 2 cores)
+SECONDS = {"paper": 22, "full": 52}
 #: the functions IPOPT calls (nlp_grad: the multipliers of the parameters at the end)
 NLP_FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
@@ -61,21 +65,35 @@ def load(structure: Structure) -> LaunchNLP | None:
         return None
 
 
-def compile_nlp(structure: Structure) -> tuple[Path, float]:
+def compile_nlp(structure: Structure, on_start: Callable[[], None] | None = None
+                ) -> tuple[Path, float]:
     """Compile a structure's NLP into the cache; return the library and the seconds taken.
+
+    ``on_start()`` is called once the compiler and the cache directory are
+    found usable, before the work (to say that it may take a while).
 
     Raises
     ------
     RuntimeError
-        When there is no C compiler (``$CC``, cc, gcc or clang).
+        When there is no C compiler (``$CC``, cc, gcc or clang), the cache
+        directory cannot be written or the compiler fails.
     """
     cc = compiler()
     if cc is None:
         raise RuntimeError("no C compiler found (set CC, or install gcc): the NLP stays "
                            "built at run time")
-    t0 = time.perf_counter()
-    nlp = LaunchNLP(structure)
     library, layout = paths(structure)
+    try:  # before the minutes of work, not after
+        library.parent.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=library.parent).close()
+    except OSError as err:
+        raise RuntimeError(f"the cache directory {library.parent} cannot be written "
+                           f"({err.strerror or err}); set CATAPULT_OPT_CACHE to a directory "
+                           "that can") from None
+    t0 = time.perf_counter()
+    if on_start is not None:
+        on_start()
+    nlp = LaunchNLP(structure)
     solver = nlp._solver(warm=False)
     # the functions CasADi's generate_dependencies writes (which can only write to the
     # working directory): the oracle, by whose symbols CasADi finds an NLP in a

@@ -78,3 +78,14 @@ def test_without_a_compiler_compile_says_so(coarse, monkeypatch, capsys):
     assert main(["compile", str(path)]) == 2
     err = capsys.readouterr().err
     assert "no C compiler found" in err and "Traceback" not in err
+
+
+def test_an_unwritable_cache_is_named_before_the_work(coarse, monkeypatch, capsys, tmp_path):
+    _, path = coarse
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a directory")
+    monkeypatch.setenv("CATAPULT_OPT_CACHE", str(blocked / "cache"))
+    assert main(["compile", str(path)]) == 2
+    out, err = capsys.readouterr()
+    assert "cannot be written" in err and "CATAPULT_OPT_CACHE" in err and "Traceback" not in err
+    assert "compiling" not in out  # refused before the work
