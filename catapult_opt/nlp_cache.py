@@ -54,15 +54,28 @@ def paths(structure: Structure) -> tuple[Path, Path]:
     return keyed_path("nlp", *key, suffix=".so"), keyed_path("nlp", *key, suffix=".json")
 
 
+def _digest(library: Path) -> str:
+    return hashlib.sha256(library.read_bytes()).hexdigest()
+
+
 def load(structure: Structure) -> LaunchNLP | None:
-    """The compiled NLP of a structure, if `compile_nlp` made one for this code; else None."""
-    library, layout = paths(structure)
-    if not (library.is_file() and layout.is_file()):
+    """The compiled NLP of a structure, if `compile_nlp` made one for this code; else None.
+
+    The library must be the very file `compile_nlp` wrote (its SHA-256 is in
+    the layout file: loading a damaged shared library would crash the
+    process), and the layout must fit the library's functions; else None,
+    and the NLP is built.
+    """
+    library, layout_file = paths(structure)
+    if not (library.is_file() and layout_file.is_file()):
         return None
     try:
-        return LaunchNLP.compiled(structure, str(library), json.loads(layout.read_text()))
-    except (RuntimeError, ValueError, KeyError, OSError):  # another machine's, or damaged
-        return None
+        layout = json.loads(layout_file.read_text(encoding="utf-8"))
+        if layout.pop("sha256") != _digest(library):
+            return None
+        return LaunchNLP.compiled(structure, str(library), layout)
+    except (RuntimeError, ValueError, KeyError, TypeError, AttributeError, OSError):
+        return None  # another machine's, or damaged
 
 
 def compile_nlp(structure: Structure, on_start: Callable[[], None] | None = None
@@ -106,5 +119,6 @@ def compile_nlp(structure: Structure, on_start: Callable[[], None] | None = None
         detail = getattr(err, "stderr", None) or str(err)
         raise RuntimeError(f"compiling the NLP with {cc} failed: {detail.strip()[:300]}"
                            ) from None
-    write_atomic(layout, json.dumps(nlp.layout()))  # a reader sees all of it or none
+    # written after the library, which it names by its digest: a reader sees all or none
+    write_atomic(layout, json.dumps({**nlp.layout(), "sha256": _digest(library)}))
     return library, time.perf_counter() - t0

@@ -205,6 +205,16 @@ class LaunchNLP:
 
     def __init__(self, structure: Structure):
         t0 = time.perf_counter()
+        self._describe(structure)
+        self._blocks: dict[str, slice] = {}
+        self._size = 0
+        self._build()
+        self._lagrangian: ca.Function | None = None
+        self._solver(warm=False)
+        self.build_time = time.perf_counter() - t0
+
+    def _describe(self, structure: Structure, library: str | None = None) -> None:
+        """What a built and a compiled NLP share: the structure and what follows from it."""
         self.structure = structure
         self.objective = (CHANGE if structure.objective == CHANGE.text
                           else OBJECTIVES[structure.objective])
@@ -212,15 +222,9 @@ class LaunchNLP:
         # the supplied work W is a state only when the efficiency is wanted
         self.n_states = 3 if self.objective.figure == "efficiency" else 2
         self.parameter_names = NlpParameters.layout(structure.free, structure.scenarios)
-        self._blocks: dict[str, slice] = {}
-        self._size = 0
-        self._build()
+        self._library = library  # compiled code, when loaded from `nlp_cache`
         self._solvers: dict[bool, ca.Function] = {}
-        self._lagrangian: ca.Function | None = None
-        self._library: str | None = None  # compiled code, when loaded from `nlp_cache`
         self._bounds: dict[tuple, Bounds] = {}
-        self._solver(warm=False)
-        self.build_time = time.perf_counter() - t0
 
     # -- layout ----------------------------------------------------------------
     def _block(self, name: str, n: int) -> ca.SX:
@@ -457,19 +461,20 @@ class LaunchNLP:
         """The NLP of ``structure`` from a compiled library and its layout, built nothing."""
         t0 = time.perf_counter()
         nlp = cls.__new__(cls)
-        nlp.structure = structure
-        nlp.objective = (CHANGE if structure.objective == CHANGE.text
-                         else OBJECTIVES[structure.objective])
-        nlp.dynamics = Dynamics(structure.fidelity)
-        nlp.n_states = 3 if nlp.objective.figure == "efficiency" else 2
-        nlp.parameter_names = NlpParameters.layout(structure.free, structure.scenarios)
+        nlp._describe(structure, library)
         nlp._blocks = {k: slice(a, b) for k, (a, b) in layout["blocks"].items()}
         nlp._size = int(layout["size"])
         nlp.lbg, nlp.ubg = ca.DM(layout["lbg"]), ca.DM(layout["ubg"])
-        nlp._library, nlp.nlp = library, None
-        nlp._solvers, nlp._bounds = {}, {}
+        nlp.nlp = None
         nlp._figures = ca.external("figures", library)
         nlp._lagrangian = ca.external("dLdp", library)
+        constraints = ca.external("nlp_g", library)
+        fits = (constraints.size_in(0) == (nlp._size, 1)
+                and constraints.size_in(1) == (len(nlp.parameter_names), 1)
+                and constraints.size_out(0) == (nlp.lbg.numel(), 1) == (nlp.ubg.numel(), 1)
+                and all(0 <= b.start <= b.stop <= nlp._size for b in nlp._blocks.values()))
+        if not fits:
+            raise ValueError(f"the layout does not fit the library {library}")
         nlp._solver(warm=False)
         nlp.build_time = time.perf_counter() - t0
         return nlp

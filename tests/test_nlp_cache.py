@@ -72,6 +72,22 @@ def test_a_library_of_other_code_is_not_loaded(coarse, monkeypatch):
     assert not library.exists()
 
 
+def test_a_damaged_library_or_layout_is_not_loaded(coarse):
+    """A truncated shared library would crash the process in dlopen: it is never opened."""
+    problem, _ = coarse
+    structure = structure_of(problem)
+    library, layout = nlp_cache.paths(structure)
+    nlp_cache.compile_nlp(structure)
+    whole, description = library.read_bytes(), layout.read_text()
+    library.write_bytes(whole[:10_000])
+    assert nlp_cache.load(structure) is None
+    library.write_bytes(whole)
+    assert nlp_cache.load(structure) is not None
+    for damaged in ('{"sha256": 5', "[1]", description.replace('"size": ', '"size": 1')):
+        layout.write_text(damaged)
+        assert nlp_cache.load(structure) is None, damaged
+
+
 def test_without_a_compiler_compile_says_so(coarse, monkeypatch, capsys):
     _, path = coarse
     monkeypatch.setenv("CC", "no-such-cc")
