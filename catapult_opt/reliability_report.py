@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .reliability import ALL, ReliabilityResult
-from .vocabulary import REQUIREMENTS
+from .vocabulary import REQUIREMENTS, required_release_speed
 
 
 def _percent(p: float) -> str:
@@ -101,7 +101,8 @@ def reliability_figure(result: ReliabilityResult, path: str | Path) -> Path:
     stall = result.stall_speed[valid]
     panels = [
         ("release airspeed (ground speed + headwind), m/s", result.airspeed()[valid],
-         req.stall_margin * stall if stall.size else np.array([]),
+         # the airspeed needed: the ground speed needed in still air
+         required_release_speed(req.stall_margin, stall) if stall.size else np.array([]),
          f"{req.stall_margin:g} x v_stall"),
         ("peak acceleration while the UAV is aboard, g",
          result.figures["peak_acceleration_g"][valid], np.array([req.max_acceleration]),
