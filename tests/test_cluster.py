@@ -214,11 +214,15 @@ def test_a_pool_worker_killed_mid_sweep_is_replaced_for_its_points_not_back(tmp_
     seen = {0: 0, 1: 0}  # rows back from each run of 30 points
 
     def kill_once(row, done, total):
-        # Kill once both processes are mid-run, whichever starts first: a process
-        # killed before its first row or after its last would not be replaced mid-run.
-        seen[row["point"] // 30] += 1
-        if not killed and min(seen.values()) >= 3 and max(seen.values()) <= 15:
-            victim = multiprocessing.active_children()[0]
+        # Kill the process of the run this row came from, three rows into it: mid-run
+        # however far ahead the other process is. The pool starts run k's process k-th,
+        # and a process's name numbers it in the order made.
+        k = row["point"] // 30
+        seen[k] += 1
+        if not killed and seen[k] == 3:
+            alive = sorted(multiprocessing.active_children(),
+                           key=lambda p: int(p.name.rsplit("-", 1)[1]))
+            victim = alive[k] if len(alive) == 2 else alive[0]  # the other run may be over
             os.kill(victim.pid, signal.SIGKILL)
             killed.append(victim)
 
