@@ -28,6 +28,8 @@ from dataclasses import dataclass
 from .errors import ProblemError
 from .optimiser import OptimisationResult, Optimiser
 from .problem import Problem, from_dict
+from .scenarios import NOMINAL
+from .scenarios import problems as scenario_problems
 from .vocabulary import CHANGE, DESIGN_VARIABLES, OBJECTIVES
 
 #: how far a knob may go, relative to its value: (lowest, highest) factors
@@ -203,7 +205,9 @@ class Repairer:
         result = self._solve(problem) if problem is not None else None
         if result is None or not result.feasible:
             return self._cannot(knob, "g", current, result)
-        needed = _rounded(result.verified.performance.peak_acceleration_g, True, False)
+        # a robust design: the limit must hold in its hardest scenario
+        peak = max(perf.peak_acceleration_g for _, perf in self._launches(result))
+        needed = _rounded(peak, True, False)
         changes = {"requirements.max_acceleration": needed}
         if with_count:
             count = result.design["cord_count"]
@@ -213,31 +217,39 @@ class Repairer:
         return self._repair(knob, "g", current, needed, changes)
 
     def stall_knob(self) -> Repair:
-        uav, req = self.problem.launcher.uav, self.problem.requirements
+        uav = self.problem.launcher.uav
         lifted = {"uav__stall_speed": NO_SPEED} if uav.stall_speed is not None else {
             "uav__stall_speed": NO_SPEED, "uav__max_lift_coefficient": None}
         problem = self._variant(dict(self.problem.optimisation.variables),
                                 OBJECTIVES["maximise release_speed"], **lifted)
         result = self._solve(problem) if problem is not None else None
-        headwind = self.problem.launcher.environment.headwind
+        feasible = result is not None and result.feasible
+        # the stall speed every scenario's release (airspeed, its own wind and margin) allows
+        stall = min((perf.release_speed + case.launcher.environment.headwind)
+                    / case.requirements.stall_margin
+                    for case, perf in self._launches(result)) if feasible else None
         if uav.stall_speed is not None:
-            if result is None or not result.feasible:
+            if not feasible:
                 return self._cannot("uav.stall_speed", "m/s", uav.stall_speed)
-            fastest = result.verified.performance.release_speed
-            needed = _rounded((fastest + headwind) / req.stall_margin, False, False)
+            needed = _rounded(stall, False, False)
             return self._repair("uav.stall_speed", "m/s", uav.stall_speed, needed,
                                 {"uav.stall_speed": needed})
         area = uav.reference_area
-        if result is None or not result.feasible:
+        if not feasible:
             return self._cannot("uav.reference_area", "m^2", area)
-        fastest = result.verified.performance.release_speed
-        stall = (fastest + headwind) / req.stall_margin
         # v_stall = sqrt(2 m g / (rho A C_L,max)): the wing area for that stall speed
         env, mass = self.problem.launcher.environment, result.design["uav_mass"]
         needed = _rounded(2 * mass * env.gravity / (env.air_density * stall**2
                                                     * uav.max_lift_coefficient), True, False)
         return self._repair("uav.reference_area", "m^2", area, needed,
                             {"uav.reference_area": needed})
+
+    def _launches(self, result: OptimisationResult) -> list[tuple[Problem, object]]:
+        """(scenario's problem, its re-simulated performance) of every scenario of the
+        problem, the nominal one first; the nominal alone without scenarios."""
+        checks = result.verified.scenarios or {NOMINAL: result.verified}
+        return [(case, checks[name].performance)
+                for name, case in scenario_problems(self.problem)]
 
     # -- results ---------------------------------------------------------------------
     def _cannot(self, knob: str, unit: str, current: float,

@@ -155,3 +155,33 @@ def test_cli_prints_what_to_change_for_an_infeasible_problem(tmp_path, capsys):
     assert "What to change" in text and "cords.free_length: 2.6 ->" in text
     data = json.loads(out.read_text())
     assert any(r["knob"] == "cords.free_length" and r["verified"] for r in data["repairs"])
+
+
+def test_repair_of_a_robust_design_answers_its_hardest_scenario(optimiser):
+    """The acceleration limit and the stall speed from every scenario, not the nominal one.
+
+    With a stiffer-cord scenario and a softer-cord one in a tailwind, the nominal launch
+    needed 9.852 g: the advice was to lower the 10 g limit (and to raise the stall
+    speed), which cannot help.  The limit must hold in the stiff scenario and the stall
+    speed in the tailwind: each advised value applied launches in every scenario, and 1 %
+    less help does not.
+    """
+    from catapult_opt.problem import from_dict
+    from catapult_opt.repair import Repairer, apply
+
+    robust = catapult_opt.load_problem("robust_min_rail")
+    problem = from_dict({**robust.document, "scenarios": {
+        "cold": {"cords.force_scale": 1.05},
+        "aged_tailwind": {"cords.force_scale": 0.95, "environment.headwind": -1.0}}},
+        robust.source)
+    assert not optimiser.optimise(problem).feasible
+    repairer = Repairer(problem, optimiser)
+    acceleration, stall = repairer.acceleration_knob(), repairer.stall_knob()
+    assert acceleration.needed > problem.requirements.max_acceleration
+    assert stall.needed < problem.launcher.uav.stall_speed
+    for r, key, less in ((acceleration, "requirements.max_acceleration", 0.99),
+                         (stall, "uav.stall_speed", 1.01)):
+        assert r.verified, r.text
+        result = optimiser.optimise(apply(problem, r.changes))
+        assert result.feasible and all(v.ok for v in result.verified.scenarios.values())
+        assert not optimiser.optimise(apply(problem, {key: r.needed * less})).feasible, key
