@@ -131,6 +131,57 @@ def largest_sweep_check() -> None:
     _validate_points(problem, points)
 
 
+def robust(spread: float, wind: float) -> dict:
+    """robust_min_rail with MAX_SCENARIOS scenarios: cord force scales over +-spread and
+    winds from -wind to +wind m/s (spread 0.05 and wind 1: no design meets them all)."""
+    doc = yaml.safe_load(resolve("robust_min_rail").read_text())
+    n = limits.MAX_SCENARIOS
+    doc["scenarios"] = {f"s{i}": {"cords.force_scale": 1 - spread + 2 * spread * i / (n - 1),
+                                  "environment.headwind": -wind + 2 * wind * (i % 4) / 3}
+                        for i in range(n)}
+    return doc
+
+
+def most_scenarios() -> None:
+    assert opt.Optimiser().optimise(from_dict(robust(0.01, 0.25))).feasible
+
+
+def most_scenarios_infeasible() -> None:
+    """An infeasible robust design and its advice: a re-optimisation per knob."""
+    from catapult_opt.repair import repairs
+
+    optimiser = opt.Optimiser()
+    problem = from_dict(robust(0.05, 1.0))
+    assert not optimiser.optimise(problem).feasible
+    repairs(problem, optimiser, progress=False)
+
+
+def most_launches() -> None:
+    from catapult_opt.reliability import reliability
+
+    design = opt.Optimiser().optimise(load_problem("robust_min_rail")).design_problem()
+    reliability(design, samples=limits.MAX_LAUNCHES, progress=False)
+
+
+def most_record_samples() -> None:
+    """A calibration of one record of MAX_RECORD_SAMPLES samples (175 kg, about 18.5 kHz)."""
+    from catapult_opt.atmosphere import STANDARD_GRAVITY
+    from catapult_opt.calibration import Calibrator
+    from catapult_opt.synthetic_records import synthetic_record
+
+    base = load_problem("paper_calibration")
+    truth = base.with_values({"catapult.friction": 0.12, "cords.force_scale": 0.95,
+                              "uav.drag_coefficient": 0.5, "uav.mass": 175.0})
+    noise = {"position": 0.002, "acceleration": 0.03 * STANDARD_GRAVITY}
+    record = synthetic_record(truth, 500.0, noise, 1)
+    rate = 500.0 * limits.MAX_RECORD_SAMPLES / len(record)
+    record = synthetic_record(truth, rate, noise, 1, source="run_175kg.csv")
+    assert len(record) <= limits.MAX_RECORD_SAMPLES
+    doc = copy.deepcopy(base.document)
+    doc["calibrate"]["runs"] = {"run_175kg.csv": {"uav.mass": 175.0}}
+    Calibrator().calibrate(from_dict(doc, base.source), records=[record])
+
+
 CASES = [
     (f"problem file of {limits.MAX_FILE_BYTES:,} bytes (a list in uav.mass)", big_file),
     (f"alias bomb, refused at {limits.MAX_NODES:,} values", alias_bomb),
@@ -143,6 +194,12 @@ CASES = [
      finest_ladder),
     (f"{limits.MAX_SWEEP_POINTS:,} sweep points checked before the first solve",
      largest_sweep_check),
+    (f"robust design of {limits.MAX_SCENARIOS} scenarios + nominal, feasible", most_scenarios),
+    (f"robust design of {limits.MAX_SCENARIOS} scenarios + nominal, infeasible, with its "
+     "advice", most_scenarios_infeasible),
+    (f"reliability of {limits.MAX_LAUNCHES:,} launches (robust_min_rail's design)",
+     most_launches),
+    (f"calibration of {limits.MAX_RECORD_SAMPLES:,} record samples", most_record_samples),
 ]
 
 

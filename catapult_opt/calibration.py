@@ -33,6 +33,7 @@ from .calibration_section import Run
 from .calibration_statistics import statistics
 from .dynamics import PARAMETERS, Params, parameter_values, start_position
 from .errors import DataError, ProblemError
+from .limits import MAX_RECORD_SAMPLES
 from .phases import LAUNCH_SEQUENCE
 from .problem import Problem, load_problem
 from .records import CHANNELS, LaunchRecord, read_record
@@ -87,6 +88,14 @@ class Calibrator:
         if records is None:
             records = [read_record(path) for _, path in runs]
         keys = tuple(section.parameters)
+        total = sum(len(record) for record in records)
+        if total > MAX_RECORD_SAMPLES:
+            sizes = ", ".join(f"{record.name} {len(record):,}" for record in records[:4])
+            sizes += ", ..." if len(records) > 4 else ""
+            raise DataError(problem.source, [
+                f"calibrate: the records hold {total:,} samples at t >= 0 ({sizes}), more "
+                f"than the {MAX_RECORD_SAMPLES:,} a calibration may fit (about 15 s at the "
+                "limit); keep every k-th sample, or fewer runs"])
         for record in records:
             if len(record) < len(keys):
                 raise DataError(record.source, [

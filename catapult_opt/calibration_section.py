@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .errors import excerpt
 from .schema import _did_you_mean
 from .settings import FitSettings
 from .sweep_grid import sweepable_paths
@@ -95,7 +96,7 @@ def parse(section: dict, values: dict, errors: list[str]) -> CalibrationSection 
 def _parameters(spec, keys: dict, values: dict, errors: list[str]) -> dict | None:
     where = "calibrate.parameters"
     if not isinstance(spec, dict) or not spec:
-        errors.append(f"{where} = {spec!r}: expected at least one key to fit, as "
+        errors.append(f"{where} = {excerpt(spec)}: expected at least one key to fit, as "
                       "<path>: {min: .., max: ..}, e.g. catapult.friction: {min: 0.02, "
                       "max: 0.3}")
         return None
@@ -115,12 +116,13 @@ def _parameters(spec, keys: dict, values: dict, errors: list[str]) -> dict | Non
             ok = False
             continue
         if not isinstance(bounds, dict) or set(bounds) != {"min", "max"}:
-            errors.append(f"{here} = {bounds!r}: expected {{min: .., max: ..}} ({leaf.unit})")
+            errors.append(f"{here} = {excerpt(bounds)}: expected {{min: .., max: ..}} "
+                          f"({leaf.unit})")
             ok = False
             continue
         bad = [side for side in ("min", "max") if leaf.check(bounds[side])]
         for side in bad:
-            errors.append(f"{here}.{side} = {bounds[side]!r}: {leaf.check(bounds[side])}")
+            errors.append(f"{here}.{side} = {excerpt(bounds[side])}: {leaf.check(bounds[side])}")
         if bad:
             ok = False
             continue
@@ -136,7 +138,7 @@ def _parameters(spec, keys: dict, values: dict, errors: list[str]) -> dict | Non
             ok = False
         elif not lo <= given <= hi:
             errors.append(f"{here}: the bounds [{lo:g}, {hi:g}] exclude the value given, "
-                          f"{path} = {given!r} ({leaf.unit}), the fit's first guess")
+                          f"{path} = {excerpt(given)} ({leaf.unit}), the fit's first guess")
             ok = False
         out[path] = (lo, hi)
     return out if ok else None
@@ -147,7 +149,7 @@ def _runs(spec, keys: dict, parameters: dict, errors: list[str]) -> tuple | None
     if spec is None:
         return ()
     if not isinstance(spec, dict):
-        errors.append(f"{where} = {spec!r}: expected a mapping of record file -> "
+        errors.append(f"{where} = {excerpt(spec)}: expected a mapping of record file -> "
                       "{path: value} (the run's own values, {} for none)")
         return None
     runs, ok = [], True
@@ -159,7 +161,7 @@ def _runs(spec, keys: dict, parameters: dict, errors: list[str]) -> tuple | None
             continue
         changes = {} if changes is None else changes
         if not isinstance(changes, dict):
-            errors.append(f"{here} = {changes!r}: expected {{path: value, ...}}, the run's "
+            errors.append(f"{here} = {excerpt(changes)}: expected {{path: value, ...}}, the run's "
                           "own values ({} for none)")
             ok = False
             continue
@@ -176,7 +178,7 @@ def _runs(spec, keys: dict, parameters: dict, errors: list[str]) -> tuple | None
             else:
                 message = keys[path].check(value)
                 if message:
-                    errors.append(f"{here}.{path} = {value!r}: {message}")
+                    errors.append(f"{here}.{path} = {excerpt(value)}: {message}")
                     ok = False
         runs.append(Run(name, dict(changes)))
     return tuple(runs) if ok else None

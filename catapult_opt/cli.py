@@ -271,7 +271,7 @@ def cmd_calibrate(args) -> int:
     for data in args.data or []:
         if args.out and Path(data).resolve() == Path(args.out).resolve():
             raise UsageError(f"--out {args.out} is the record {data}; choose another path")
-        if not Path(data).is_file():
+        if not Path(data).exists():  # a pipe or a directory: the reader says what it is
             raise UsageError(f"--data {data}: no such file")
     result = calibrate(problem, data=args.data)
     print(calibration_report(result))
@@ -349,11 +349,13 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_reliability(args) -> int:
+    from .limits import MAX_LAUNCHES
     from .reliability import reliability
     from .reliability_report import reliability_figure, reliability_report
 
-    if args.samples is not None and args.samples < 1:
-        raise UsageError(f"--samples {args.samples}: expected an integer >= 1")
+    if args.samples is not None and not 1 <= args.samples <= MAX_LAUNCHES:
+        raise UsageError(f"--samples {args.samples}: expected an integer in [1, "
+                         f"{MAX_LAUNCHES:,}] (the most launches a reliability run simulates)")
     if args.seed is not None and args.seed < 0:
         raise UsageError(f"--seed {args.seed}: expected an integer >= 0")
     _, problem = _problem(args, args.json)

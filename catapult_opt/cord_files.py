@@ -31,6 +31,7 @@ import numpy as np
 from .cords import CordModel, from_points
 from .csv_columns import describe_cell, number, read_table, split_header
 from .errors import DataError
+from .reader import read_text
 
 #: header unit -> (what the elongation is relative to, factor)
 ELONGATION_UNITS = {"m": ("absolute", 1.0), "mm": ("absolute", 1e-3),
@@ -215,7 +216,7 @@ def _free_length(metadata: dict, errors: list[str]) -> float | None:
 
 @cache
 def _cached(path: str, mtime_ns: int) -> tuple[CordModel, tuple[str, ...]]:
-    text = Path(path).read_text(encoding="utf-8")
+    text = read_text(path, "cord table", "CSV text", DataError)
     model, warnings = read_cord_table(text, path)
     return model, tuple(warnings)
 
@@ -227,5 +228,3 @@ def load_cord_file(path: Path) -> tuple[CordModel, tuple[str, ...]]:
         return _cached(str(path), stat.st_mtime_ns)
     except OSError as err:
         raise DataError(str(path), [f"cannot read the file: {err.strerror}"]) from None
-    except UnicodeDecodeError:
-        raise DataError(str(path), ["not a text file; expected a CSV cord table"]) from None

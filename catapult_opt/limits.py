@@ -35,6 +35,17 @@ MAX_SAMPLES = 1_000_000
 #: turning points of 1000 stiff cords take about 5 s)
 MAX_SWINGS = 2000
 
+# -- Monte Carlo, robust design, calibration ------------------------------------------
+#: launches a reliability run may simulate (--samples): 100,000 take about 16 s
+MAX_LAUNCHES = 1_000_000
+#: scenarios of a robust design besides the nominal one: each adds a launch to the NLP;
+#: 16 take 2-5 s to optimise, and an infeasible design's advice (a dozen re-optimisations,
+#: each building its NLP) about 55 s (paper fidelity)
+MAX_SCENARIOS = 16
+#: samples of a calibration's launch records together (t >= 0): the fit's residuals grow
+#: with each, and 10,000 take about 15 s (21,000 about 40 s and 1.2 GB)
+MAX_RECORD_SAMPLES = 10_000
+
 # -- the NLP ---------------------------------------------------------------------------
 #: RK4 steps of the finest shooting grid the refinements can reach, sum(intervals) x
 #: substeps x 2^refinements: build and solve cost about 8 ms a step, and a search that the

@@ -11,6 +11,7 @@ import copy
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
@@ -438,6 +439,12 @@ def _cords_pull(model, fidelity: str, errors: list[str]) -> None:
     mirror correction (the paper's model, too) the printed polynomial is also
     evaluated at the negative elongation -x1 for x < 0, where it must be <= 0.
     """
+    errors += _push_faults(model, fidelity)
+
+
+@lru_cache(maxsize=64)  # a reliability run validates a problem per sample, one cord model
+def _push_faults(model, fidelity: str) -> tuple[str, ...]:
+    errors: list[str] = []
     e = np.linspace(0.0, 1.5 * model.max_elongation, 301)[1:]
     on = corrections_of(fidelity)
     # for x < 0 the branch is the loading one, or either under the hysteresis correction
@@ -455,6 +462,7 @@ def _cords_pull(model, fidelity: str, errors: list[str]) -> None:
                           f"within 1.5 x the data's last elongation ({model.max_elongation:g}"
                           " m), so the cords would push; use fidelity full with "
                           "corrections.mirror, or another curve")
+    return tuple(errors)
 
 
 def _air_density(env: dict, fidelity: str) -> float:
@@ -605,7 +613,7 @@ def _cord_model(spec, errors: list[str], directory: Path, warnings: list[str]
     """A cord model from a shipped name, a cord file or a mapping of loading/unloading curves."""
     if isinstance(spec, str) and spec.lower().endswith(".csv"):
         path = directory / spec
-        if not path.is_file():
+        if not path.exists():  # a pipe or a directory: read_text says what it is
             errors.append(f"cords.curve = {spec!r}: no such cord file (looked in "
                           f"{directory}, the problem file's directory)")
             return None

@@ -1,5 +1,8 @@
 """Reading problem files: bytes, text and YAML, each step guarded.
 
+The data files a problem names (launch records, cord tables) are read by the
+same two first steps, `read_text`.
+
 A problem file is read as bytes (at most `limits.MAX_FILE_BYTES`), decoded as
 UTF-8 (or as UTF-8, UTF-16 or UTF-32 when it starts with a byte-order mark),
 and parsed by a YAML loader that refuses what a problem file never needs and
@@ -30,40 +33,46 @@ _BOMS = (  # longest first: the UTF-32 LE mark begins with the UTF-16 LE one
 )
 
 
-def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES, what: str = "file") -> bytes:
-    """The bytes of a regular file of at most ``limit`` bytes; `ProblemError` otherwise."""
+def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES, what: str = "file",
+               error: type[Exception] = ProblemError) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes; ``error`` otherwise.
+
+    ``error`` is raised as ``error(source, [messages])``: `ProblemError` for a
+    problem file, `DataError` for a data file (a launch record, a cord table).
+    """
     path = Path(path)
     try:
         # without blocking: opening a pipe to read would wait for a writer
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
         with open(fd, "rb") as f:
             if not stat.S_ISREG(os.fstat(fd).st_mode):
-                raise ProblemError(str(path), [f"not a regular file; expected a {what}"])
+                raise error(str(path), [f"not a regular file; expected a {what}"])
             data = f.read(limit + 1)
     except OSError as err:
-        raise ProblemError(str(path), [f"cannot read the file: {err.strerror}"]) from None
+        raise error(str(path), [f"cannot read the file: {err.strerror}"]) from None
     if len(data) > limit:
-        raise ProblemError(str(path), [f"larger than {limit:,} bytes, the most a {what} may "
-                                       "hold (see the limits in docs/limits.md)"])
+        raise error(str(path), [f"larger than {limit:,} bytes, the most a {what} may "
+                                "hold (see the limits in docs/limits.md)"])
     return data
 
 
-def decode(data: bytes, source: str) -> str:
-    """Text of a file's bytes: UTF-8, or what its byte-order mark names."""
+def decode(data: bytes, source: str, text: str = "YAML text",
+           error: type[Exception] = ProblemError) -> str:
+    """Text of a file's bytes: UTF-8, or what its byte-order mark names (``text``: what the
+    file should hold, for the message; ``error`` as in `read_bytes`)."""
     for bom, codec, name in _BOMS:
         if data.startswith(bom):
             try:
                 return data[len(bom):].decode(codec)
             except UnicodeDecodeError as err:
-                raise ProblemError(source, [f"starts with a {name} byte-order mark but "
-                                            f"byte {err.start + len(bom)} is not {name}"]
-                                   ) from None
+                raise error(source, [f"starts with a {name} byte-order mark but "
+                                     f"byte {err.start + len(bom)} is not {name}"]) from None
     if b"\x00" in data:
         zeros = data[1::2].count(0) + data[::2].count(0)
         hint = (" (it looks like UTF-16 without a byte-order mark)"
                 if zeros >= len(data) // 2 - 1 and len(data) > 1 else "")
-        raise ProblemError(source, [f"holds NUL bytes, so it is not a text file{hint}; "
-                                    "expected YAML text in UTF-8"])
+        raise error(source, [f"holds NUL bytes, so it is not a text file{hint}; "
+                             f"expected {text} in UTF-8"])
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as err:
@@ -76,8 +85,14 @@ def decode(data: bytes, source: str) -> str:
             guess = "; it may be Latin-1 or Windows-1252 text"
         except UnicodeDecodeError:
             pass
-        raise ProblemError(source, [f"line {line}, column {column}: byte 0x{byte:02x} is not "
-                                    f"UTF-8{guess}; save the file as UTF-8"]) from None
+        raise error(source, [f"line {line}, column {column}: byte 0x{byte:02x} is not "
+                             f"UTF-8{guess}; save the file as UTF-8"]) from None
+
+
+def read_text(path: str | Path, what: str, text: str, error: type[Exception] = ProblemError,
+              limit: int = MAX_FILE_BYTES) -> str:
+    """The text of a regular file of at most ``limit`` bytes, decoded as `decode` does."""
+    return decode(read_bytes(path, limit, what, error), str(path), text, error)
 
 
 def _where(mark) -> str:

@@ -29,6 +29,8 @@ import numpy as np
 from .atmosphere import STANDARD_GRAVITY
 from .csv_columns import describe_cell, number, read_table, split_header
 from .errors import DataError
+from .limits import EXCERPT
+from .reader import read_text
 from .schema import _did_you_mean
 
 #: column -> unit -> factor to SI; the first unit is the SI one, taken for a bare name
@@ -39,6 +41,9 @@ UNITS = {
     "acceleration": {"m/s^2": 1.0, "m/s2": 1.0, "g": STANDARD_GRAVITY},
 }
 CHANNELS = ("position", "speed", "acceleration")
+#: the largest magnitude of a sample (SI), by column: far beyond any launch, so that the
+#: fit's sums of squares stay finite
+LARGEST = {"time": 1e4, "position": 1e4, "speed": 1e4, "acceleration": 1e5}
 #: s at the start over which the acceleration's sign is checked
 START_WINDOW = 0.05
 
@@ -81,13 +86,7 @@ class LaunchRecord:
 
 def read_record(path: str | Path) -> LaunchRecord:
     """Read a launch record (`DataError` naming the file, line and column at fault)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise DataError(str(path), [f"cannot read the file: {err.strerror}"]) from None
-    except UnicodeDecodeError:
-        raise DataError(str(path), ["not a text file; expected a CSV launch record"]) from None
+    text = read_text(path, "launch record", "CSV text", DataError)
     return parse_record(text, str(path))
 
 
@@ -145,6 +144,11 @@ def parse_record(text: str, source: str) -> LaunchRecord:
                 errors.append(f"line {line}, column {table.header[i].strip()}: "
                               f"{describe_cell(cells[i])}; every sample needs a number "
                               "(remove the row or fill it)")
+            elif not abs(value * factor) <= LARGEST[name]:
+                unit = columns[name][2]
+                errors.append(f"line {line}, column {table.header[i].strip()}: "
+                              f"{cells[i].strip()[:EXCERPT]} is beyond +-{LARGEST[name] / factor:g}"
+                              f" {unit}, far more than any launch")
             else:
                 row[name] = value * factor
         if len(row) == len(columns):

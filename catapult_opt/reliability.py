@@ -27,7 +27,8 @@ import numpy as np
 from .batch import BatchSimulator
 from .binomial import clopper_pearson
 from .dynamics import PARAMETERS, parameter_values
-from .errors import ProblemError
+from .errors import ProblemError, excerpt
+from .limits import MAX_LAUNCHES
 from .performance import evaluate
 from .problem import Problem, from_dict, load_problem, with_numbers
 from .progress import Progress
@@ -209,6 +210,17 @@ class ReliabilityResult:
 
 
 # -- the check -------------------------------------------------------------------------------
+def _count(name: str, value, low: int, high: int | None) -> int:
+    """An integer argument in [low, high]: `TypeError` or `ValueError` naming it."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name}: expected an integer, got {type(value).__name__} "
+                        f"{excerpt(value)}")
+    if value < low or (high is not None and value > high):
+        bound = f"in [{low}, {high:,}]" if high is not None else f">= {low}"
+        raise ValueError(f"{name} = {value}: expected an integer {bound}")
+    return int(value)
+
+
 def reliability(problem: Problem | str | Path, samples: int | None = None,
                 seed: int | None = None, settings: ReliabilitySettings | None = None,
                 progress: bool | None = None) -> ReliabilityResult:
@@ -227,11 +239,12 @@ def reliability(problem: Problem | str | Path, samples: int | None = None,
     """
     if not isinstance(problem, Problem):
         problem = load_problem(problem)
+    if settings is not None and not isinstance(settings, ReliabilitySettings):
+        raise TypeError(f"settings: expected a ReliabilitySettings, got "
+                        f"{type(settings).__name__}")
     settings = settings or ReliabilitySettings()
-    n = int(settings.samples if samples is None else samples)
-    seed = int(settings.seed if seed is None else seed)
-    if n < 1:
-        raise ValueError(f"samples = {n}: expected an integer >= 1")
+    n = _count("samples", settings.samples if samples is None else samples, 1, MAX_LAUNCHES)
+    seed = _count("seed", settings.seed if seed is None else seed, 0, None)
     start = time.perf_counter()
     inputs = draws(problem, n, seed)
     base = launch_problem(problem)

@@ -8,10 +8,11 @@ optimiser stacks one launch per scenario in its NLP and verifies each.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from .schema import Number, _did_you_mean, walk
+from .errors import excerpt
+from .limits import MAX_SCENARIOS
+from .schema import Number, _did_you_mean, is_finite_number, walk
 from .vocabulary import DESIGN_VARIABLES
 
 NOMINAL = "nominal"
@@ -42,8 +43,13 @@ def parse(section, values: dict, errors: list[str]) -> tuple[Scenario, ...]:
     if section is None:
         return ()
     if not isinstance(section, dict) or not section:
-        errors.append(f"scenarios = {section!r}: expected a mapping of scenario names to "
+        errors.append(f"scenarios = {excerpt(section)}: expected a mapping of scenario names to "
                       "overrides, e.g. cold: {cords.force_scale: 1.05}")
+        return ()
+    if len(section) > MAX_SCENARIOS:
+        errors.append(f"scenarios: {len(section)} scenarios, more than the {MAX_SCENARIOS} a "
+                      "robust design may have besides the nominal one (each adds a launch to "
+                      "the NLP; docs/limits.md)")
         return ()
     paths = overridable_paths()
     free = set((values.get("optimise") or {}).get("variables") or {})
@@ -55,7 +61,7 @@ def parse(section, values: dict, errors: list[str]) -> tuple[Scenario, ...]:
                           "given is the nominal scenario)")
             continue
         if not isinstance(overrides, dict) or not overrides:
-            errors.append(f"{where} = {overrides!r}: expected a mapping of numeric keys to "
+            errors.append(f"{where} = {excerpt(overrides)}: expected a mapping of numeric keys to "
                           "values, e.g. {cords.force_scale: 0.95}")
             continue
         good = {}
@@ -67,9 +73,8 @@ def parse(section, values: dict, errors: list[str]) -> tuple[Scenario, ...]:
             elif path not in paths:
                 hint = _did_you_mean(str(path), paths)
                 errors.append(f"{key}: not a numeric key of {', '.join(OVERRIDABLE)}{hint}")
-            elif isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value):
-                errors.append(f"{key} = {value!r}: expected a finite number "
+            elif not is_finite_number(value):
+                errors.append(f"{key} = {excerpt(value)}: expected a finite number "
                               f"({paths[path].unit})")
             else:
                 good[path] = value

@@ -11,7 +11,7 @@ import math
 import re
 from dataclasses import dataclass, field
 
-from .limits import MAX_CORDS, MAX_WORKERS
+from .limits import MAX_CORDS, MAX_SCENARIOS, MAX_WORKERS
 from .settings import (
     TRANSCRIBED_PHASES,
     FitSettings,
@@ -154,6 +154,13 @@ class Section:
     doc: str
     keys: dict = field(default_factory=dict)
     required: bool = True
+
+
+def is_finite_number(value) -> bool:
+    """A finite int or float, not a bool; an integer beyond 1e300 is not (no float holds it)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    return abs(value) <= 1e300 if isinstance(value, int) else math.isfinite(value)
 
 
 def _reads_as_number(text: str) -> bool:
@@ -352,7 +359,8 @@ SCHEMA = Section("A problem file.", {
                         "e.g. {cold: {cords.force_scale: 1.05}, gusty: {environment.headwind: "
                         "-3}}; the problem as given is the scenario 'nominal'. optimise finds "
                         "one design meeting every requirement in every scenario.",
-                        "a mapping of name -> {path: value}", required=False),
+                        f"a mapping of name -> {{path: value}}, at most {MAX_SCENARIOS}",
+                        required=False),
     "sweep": Section("A parameter sweep or design study (catapult-opt sweep).", {
         "vary": Custom("The swept keys, each '<path>: START:STOP:COUNT' (COUNT evenly spaced "
                        "values) or '<path>: [v1, v2, ...]', in the key's own unit; any numeric "

@@ -29,7 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .schema import Number, _did_you_mean, leaf_spec, walk
+from .errors import excerpt
+from .schema import Number, _did_you_mean, is_finite_number, leaf_spec, walk
 
 #: the sections whose numeric inputs may scatter
 SCATTERING = ("uav", "catapult", "cords", "environment")
@@ -166,7 +167,7 @@ def parse(node, full_only: dict, fidelity: str, errors: list[str]) -> Uncertaint
     """
     keys = scattering_keys()
     if not isinstance(node, dict) or not node:
-        errors.append(f"uncertainty = {node!r}: empty section; expected at least one input, "
+        errors.append(f"uncertainty = {excerpt(node)}: empty section; expected at least one input, "
                       f"as <path>: {{normal: [mean, sd]}} (forms: {FORMS}), e.g. "
                       "uav.mass: {normal: [175.0, 3.0]}")
         return None
@@ -208,16 +209,15 @@ def _distribution(where: str, path: str, spec, errors: list[str]) -> Distributio
         hint = ""
         if isinstance(spec, dict) and len(spec) == 1:
             hint = _did_you_mean(str(next(iter(spec))), KINDS)
-        errors.append(f"{where} = {spec!r}: expected one distribution{hint}, one of {FORMS} "
+        errors.append(f"{where} = {excerpt(spec)}: expected one distribution{hint}, one of {FORMS} "
                       f"(in {unit})")
         return None
     name, values = next(iter(spec.items()))
     kind = KINDS[name]
     where = f"{where}.{name}"
     if (not isinstance(values, list) or len(values) != len(kind.parameters) or not all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
-            for x in values)):
-        errors.append(f"{where} = {values!r}: expected [{', '.join(kind.parameters)}], "
+            is_finite_number(x) for x in values)):
+        errors.append(f"{where} = {excerpt(values)}: expected [{', '.join(kind.parameters)}], "
                       f"{len(kind.parameters)} finite numbers (in {unit})")
         return None
     dist = Distribution(path, name, tuple(float(x) for x in values), unit)

@@ -3,21 +3,27 @@
 
 Two strategies feed ``catapult-opt simulate``: file bytes (encodings, byte-order marks,
 stray bytes, cuts, binary) and YAML structures (nesting, aliases, duplicate keys, huge
-and non-finite numbers inside nested keys, cord curves included).  Whatever the file,
-the command ends with 0, 1 or 2, never with the catch-all message, and a refusal names
-the file in a message of bounded length.
+and non-finite numbers inside nested keys, cord curves, scenarios, uncertainty and
+calibration sections included).  Whatever the file, the command ends with 0, 1 or 2,
+never with the catch-all message, and a refusal names the file in a message of bounded
+length.  A third strategy feeds the launch-record reader mutated records: each is read
+(finite, increasing in time) or refused with a `DataError` naming the file.
 """
 
 import copy
 import math
 import time
+from pathlib import PurePath
 
+import numpy as np
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from catapult_opt.cli import main
+from catapult_opt.errors import DataError
 from catapult_opt.problem import resolve
+from catapult_opt.records import read_record
 
 EXAMPLE = resolve("paper_example").read_text(encoding="utf-8")
 BASE = yaml.safe_load(EXAMPLE)
@@ -29,6 +35,14 @@ CUSTOM["cords"]["curve"] = {
                            [5.5, 3300.0]]},
     "unloading": {"coefficients": {"a1": 1609.0, "a2": -617.95, "a3": 81.032}},
 }
+# robust design, reliability and calibration: their sections are checked as the file loads
+ROBUST = yaml.safe_load(resolve("robust_min_rail").read_text(encoding="utf-8"))
+RELIABILITY = yaml.safe_load(resolve("paper_reliability").read_text(encoding="utf-8"))
+CALIBRATION = yaml.safe_load(resolve("paper_calibration").read_text(encoding="utf-8"))
+RECORDS = resolve("paper_calibration").parent / "calibration"
+CALIBRATION["calibrate"]["runs"] = {str(RECORDS / PurePath(name).name): values
+                                    for name, values in CALIBRATION["calibrate"]["runs"].items()}
+DOCUMENTS = [BASE, CUSTOM, ROBUST, RELIABILITY, CALIBRATION]
 FUZZ = settings(max_examples=100, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow,
                                        HealthCheck.function_scoped_fixture])
@@ -125,7 +139,7 @@ def fits(node, key) -> bool:
 
 @st.composite
 def yaml_files(draw):
-    doc = copy.deepcopy(draw(st.sampled_from([BASE, CUSTOM])))
+    doc = copy.deepcopy(draw(st.sampled_from(DOCUMENTS)))
     places = sorted(paths(doc), key=repr)
     shared = draw(values)  # put twice, the same object: YAML writes an anchor and an alias
     for _ in range(draw(st.integers(1, 3))):
@@ -144,7 +158,44 @@ def yaml_files(draw):
     return text.encode("utf-8")
 
 
-@FUZZ
+@settings(FUZZ, max_examples=200)
 @given(data=yaml_files())
 def test_fuzzed_yaml_structures_never_reach_a_bare_exception(tmp_path, capsys, data):
     run(tmp_path, capsys, data)
+
+
+# -- launch records -----------------------------------------------------------------------
+RECORD = (RECORDS / "run_175kg.csv").read_bytes()
+
+
+@st.composite
+def record_bytes(draw):
+    """A launch record with cells replaced by numbers of any size, cut, spliced, re-encoded."""
+    lines = RECORD.decode("utf-8").splitlines(keepends=True)
+    for _ in range(draw(st.integers(0, 3))):
+        i = draw(st.integers(0, len(lines) - 1))
+        cells = lines[i].rstrip("\n").split(",")
+        j = draw(st.integers(0, len(cells) - 1))
+        cells[j] = repr(draw(numbers)) if draw(st.booleans()) else draw(st.text(max_size=8))
+        lines[i] = ",".join(cells) + "\n"
+    data = "".join(lines).encode(draw(st.sampled_from(CODECS)), errors="replace")
+    if draw(st.booleans()):
+        i = draw(st.integers(0, len(data)))
+        data = data[:i] + draw(st.binary(max_size=6)) + data[i + draw(st.integers(0, 40)):]
+    return data
+
+
+@FUZZ
+@given(data=record_bytes())
+def test_fuzzed_launch_records_are_read_or_refused_naming_the_file(tmp_path, data):
+    path = tmp_path / "record.csv"
+    path.write_bytes(data)
+    t0 = time.perf_counter()
+    try:
+        record = read_record(path)
+    except DataError as err:  # nothing else: a DataError is exit 2 naming the file
+        assert str(err).startswith(f"{path}: ") and len(str(err)) < 8000
+    else:
+        assert len(record) > 0 and np.all(np.diff(record.time) > 0)
+        assert all(np.all(np.isfinite(v)) for v in record.channels.values())
+    assert time.perf_counter() - t0 < 5.0
