@@ -78,12 +78,12 @@ def reliability_report(result: ReliabilityResult, worst: int = 5) -> str:
     b, t = result.batch, result.timing
     engine = "compiled C" if b.get("compiled") else "CasADi's virtual machine (no C compiler)"
     settled = result.settled
-    lines += ["", f"Batch simulation: RK4 step {1e3 * b.get('step', float('nan')):g} ms, "
-                  f"{engine}, error estimate {b.get('estimated_error', float('nan')):.1e} "
-                  f"(tolerance {b.get('tolerance', float('nan')):g}); "
-                  f"{len(settled['verification'])} launches near a limit simulated again at "
-                  f"the verification grade, {len(settled['event_driven'])} settled by the "
-                  "event-driven simulator",
+    batch = (f"Batch simulation: RK4 step {1e3 * b['step']:g} ms, {engine}, error estimate "
+             f"{b['estimated_error']:.1e} (tolerance {b['tolerance']:g}); "
+             f"{len(settled['verification'])} launches near a limit simulated again at the "
+             f"verification grade, {len(settled['event_driven'])} settled by the event-driven "
+             "simulator") if "step" in b else "Batch simulation: none (no sample was valid)"
+    lines += ["", batch,
               f"Time: {t['total']:.2f} s (samples {t['samples']:.2f} s, batch "
               f"{t['batch']:.2f} s, event-driven {t['event_driven']:.2f} s)"]
     return "\n".join(lines)

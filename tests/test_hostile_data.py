@@ -8,6 +8,7 @@ catch-all message or quoted a whole value back before.
 
 import codecs
 import os
+import re
 import shutil
 import time
 from importlib import resources
@@ -209,3 +210,16 @@ def test_numpy_integers_are_samples_and_seeds():
     again = catapult_opt.reliability("paper_reliability", samples=40, seed=3, progress=False)
     assert result.samples == 40
     assert result.count() == again.count()
+
+
+def test_a_scatter_no_sample_survives_is_reported_as_such(tmp_path, capsys):
+    # sd 1e300 kg: P(0 < mass <= 10000 kg) is about 4e-297, so every sample is invalid;
+    # the report claimed a batch engine ("no C compiler") and a step of nan ms
+    doc = {**RELIABILITY, "uncertainty": {"uav.mass": {"normal": [175.0, 1e300]}}}
+    path = tmp_path / "wide.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    assert main(["reliability", str(path), "--samples", "200"]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"every requirement +0/200 +0\.00 %", out)
+    assert "samples outside the inputs' valid ranges: 200" in out
+    assert "Batch simulation: none (no sample was valid)" in out and "nan" not in out
