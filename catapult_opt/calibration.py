@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .arguments import describe, problem_arg
 from .calibration_nlp import CalibrationNLP, RunPlan, Structure, channel_values
 from .calibration_result import LEFT_OUT, PAST_FARTHEST, PHASE_ENDS, CalibrationResult, RunFit
 from .calibration_section import Run
@@ -35,7 +36,7 @@ from .dynamics import PARAMETERS, Params, parameter_values, start_position
 from .errors import DataError, ProblemError
 from .limits import MAX_RECORD_SAMPLES
 from .phases import LAUNCH_SEQUENCE
-from .problem import Problem, load_problem
+from .problem import Problem
 from .records import CHANNELS, LaunchRecord, read_record
 from .sampling import trace
 from .settings import FitSettings
@@ -77,8 +78,7 @@ class Calibrator:
             Records already read, with the section's runs in the same order
             (or ``data``'s): for repeated fits of one set of runs.
         """
-        if not isinstance(problem, Problem):
-            problem = load_problem(problem)
+        problem = problem_arg(problem)
         section = problem.calibration
         if section is None:
             raise ProblemError(problem.source, [
@@ -111,6 +111,9 @@ def calibrate(problem: Problem | str | Path, data=None,
 
     See `Calibrator.calibrate`.
     """
+    if calibrator is not None and not isinstance(calibrator, Calibrator):
+        raise TypeError(f"calibrator: expected a Calibrator (or None), got "
+                        f"{describe(calibrator)}")
     return (calibrator or Calibrator()).calibrate(problem, data)
 
 

@@ -24,13 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
+from .arguments import integer_arg, optional_flag_arg, problem_arg
 from .batch import BatchSimulator
 from .binomial import clopper_pearson
 from .dynamics import PARAMETERS, parameter_values
-from .errors import ProblemError, excerpt
+from .errors import ProblemError
 from .limits import MAX_LAUNCHES
 from .performance import evaluate
-from .problem import Problem, from_dict, load_problem, with_numbers
+from .problem import Problem, from_dict, with_numbers
 from .progress import Progress
 from .settings import MONTE_CARLO, VERIFICATION, ReliabilitySettings
 from .simulation import Simulator
@@ -210,17 +211,6 @@ class ReliabilityResult:
 
 
 # -- the check -------------------------------------------------------------------------------
-def _count(name: str, value, low: int, high: int | None) -> int:
-    """An integer argument in [low, high]: `TypeError` or `ValueError` naming it."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name}: expected an integer, got {type(value).__name__} "
-                        f"{excerpt(value)}")
-    if value < low or (high is not None and value > high):
-        bound = f"in [{low}, {high:,}]" if high is not None else f">= {low}"
-        raise ValueError(f"{name} = {value}: expected an integer {bound}")
-    return int(value)
-
-
 def reliability(problem: Problem | str | Path, samples: int | None = None,
                 seed: int | None = None, settings: ReliabilitySettings | None = None,
                 progress: bool | None = None) -> ReliabilityResult:
@@ -237,14 +227,15 @@ def reliability(problem: Problem | str | Path, samples: int | None = None,
     progress : bool, optional
         Draw a progress bar (default: when standard error is a terminal).
     """
-    if not isinstance(problem, Problem):
-        problem = load_problem(problem)
+    problem = problem_arg(problem)
+    progress = optional_flag_arg(progress, "progress")
     if settings is not None and not isinstance(settings, ReliabilitySettings):
         raise TypeError(f"settings: expected a ReliabilitySettings, got "
                         f"{type(settings).__name__}")
     settings = settings or ReliabilitySettings()
-    n = _count("samples", settings.samples if samples is None else samples, 1, MAX_LAUNCHES)
-    seed = _count("seed", settings.seed if seed is None else seed, 0, None)
+    n = integer_arg(settings.samples if samples is None else samples, "samples", 1,
+                    MAX_LAUNCHES)
+    seed = integer_arg(settings.seed if seed is None else seed, "seed", 0)
     start = time.perf_counter()
     inputs = draws(problem, n, seed)
     base = launch_problem(problem)

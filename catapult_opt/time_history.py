@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .arguments import problem_arg
 from .dynamics import FORCES, parameter_values
 from .files import write_atomic
 from .performance import simulator_for
@@ -133,14 +134,18 @@ def time_history(source, tolerance: float = TRAPEZOID_TOLERANCE) -> TimeHistory:
 
     Parameters
     ----------
-    source : Problem or OptimisationResult
+    source : Problem, a path or a shipped name, or OptimisationResult
         A problem (its launcher as it stands) or an optimisation's result
         (its design; the problem's launcher if no design was found).
     tolerance : float
         m; the trapezoid rule on v must reproduce x to this at every sample.
     """
-    problem = getattr(source, "problem", source)
-    solution = getattr(source, "solution", None)
+    from .optimiser import OptimisationResult  # the optimiser is heavy; most callers simulate
+
+    if isinstance(source, OptimisationResult):
+        problem, solution = source.problem, source.solution
+    else:
+        problem, solution = problem_arg(source, "source"), None
     p = (np.asarray(solution.figures["parameters"], float) if solution is not None
          else parameter_values(problem.launcher))
     simulator = simulator_for(problem)

@@ -184,23 +184,25 @@ def test_too_many_launches_are_refused_by_the_command_and_the_api(capsys):
     refused(capsys, ["reliability", "paper_reliability", "--samples", str(MAX_LAUNCHES + 1)],
             [f"--samples {MAX_LAUNCHES + 1}: expected an integer in [1, {MAX_LAUNCHES:,}]"])
     with pytest.raises(ValueError, match=rf"samples = {MAX_LAUNCHES + 1}: expected an integer "
-                       rf"in \[1, {MAX_LAUNCHES:,}\]"):
+                       rf"in \[1, {MAX_LAUNCHES}\]"):
         catapult_opt.reliability("paper_reliability", samples=MAX_LAUNCHES + 1)
 
 
 @pytest.mark.parametrize("kwargs, error, fragment", [
-    ({"samples": "100"}, TypeError, "samples: expected an integer, got str '100'"),
-    ({"samples": 1.5}, TypeError, "samples: expected an integer, got float 1.5"),
-    ({"samples": True}, TypeError, "samples: expected an integer, got bool"),
-    ({"samples": 0}, ValueError, "samples = 0: expected an integer in [1,"),
+    ({"samples": "100"}, TypeError,
+     f"samples: expected an integer in [1, {MAX_LAUNCHES}], got str '100'"),
+    ({"samples": 1.5}, ValueError, "samples = 1.5: expected an integer in [1, "),
+    ({"samples": True}, TypeError, "samples: expected an integer in [1, "),
+    ({"samples": 0}, ValueError, f"samples = 0: expected an integer in [1, {MAX_LAUNCHES}]"),
     ({"seed": -1}, ValueError, "seed = -1: expected an integer >= 0"),
     ({"settings": {"samples": 10}}, TypeError, "settings: expected a ReliabilitySettings"),
+    ({"progress": "no"}, TypeError, "progress: expected True or False, got str 'no'"),
 ])
 def test_a_misused_reliability_argument_is_named(kwargs, error, fragment):
     # a string or a float of samples was converted silently; a dict of settings reached
     # a bare AttributeError
     with pytest.raises(error) as caught:
-        catapult_opt.reliability("paper_reliability", progress=False, **kwargs)
+        catapult_opt.reliability("paper_reliability", **{"progress": False, **kwargs})
     assert fragment in str(caught.value)
 
 

@@ -245,10 +245,22 @@ def _calls(problem):
         "sweep.task": lambda v: catapult_opt.sweep(problem, vary={"uav.mass": [170.0]},
                                                    task=v, workers=0),
         "column": lambda v: catapult_opt.SweepResult(problem, [], None, []).column(v),
+        "time_history": lambda v: catapult_opt.time_history(v),
+        "reliability": lambda v: catapult_opt.reliability(v, samples=20, progress=False),
+        "reliability.samples": lambda v: catapult_opt.reliability(
+            "paper_reliability", samples=v, progress=False),
+        "reliability.seed": lambda v: catapult_opt.reliability(
+            "paper_reliability", samples=20, seed=v, progress=False),
+        "reliability.progress": lambda v: catapult_opt.reliability(
+            "paper_reliability", samples=20, progress=v),
+        "calibrate": lambda v: catapult_opt.calibrate(v),
+        "calibrate.data": lambda v: catapult_opt.calibrate("paper_calibration", data=v),
+        "calibrate.calibrator": lambda v: catapult_opt.calibrate("paper_calibration",
+                                                                 calibrator=v),
     }
 
 
-@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(where=st.sampled_from(sorted(_calls(None))), value=VALUES)
 def test_no_api_argument_reaches_a_bare_exception(paper_problem, where, value):
     call = _calls(paper_problem)[where]
