@@ -27,6 +27,8 @@ from pathlib import Path
 
 import casadi as ca
 
+from . import interrupts
+
 #: flags of the compiler
 FLAGS = ("-O2", "-shared", "-fPIC")
 
@@ -139,7 +141,12 @@ def _run(command: list[str]) -> None:
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
     try:
-        _, stderr = proc.communicate()
+        while True:  # in steps, for a signal recorded by `interrupts.deferred` to stop it
+            try:
+                _, stderr = proc.communicate(timeout=0.2)
+                break
+            except subprocess.TimeoutExpired:
+                interrupts.check()
     except BaseException:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(proc.pid, signal.SIGKILL)

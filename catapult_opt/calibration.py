@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import interrupts
 from .arguments import describe, problem_arg
 from .calibration_nlp import CalibrationNLP, RunPlan, Structure, channel_values
 from .calibration_result import LEFT_OUT, PAST_FARTHEST, PHASE_ENDS, CalibrationResult, RunFit
@@ -105,6 +106,7 @@ class Calibrator:
         return fit.run([run for run, _ in runs], records, section.noise)
 
 
+@interrupts.stoppable
 def calibrate(problem: Problem | str | Path, data=None,
               calibrator: Calibrator | None = None) -> CalibrationResult:
     """Fit the problem's ``calibrate`` section to its launch records (or ``data``).

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from . import interrupts
 from .dynamics import PARAMETERS, Dynamics, Params, start_position
 from .phases import LAUNCH_SEQUENCE, STATE, launch_end
 from .settings import FitSettings
@@ -166,6 +167,7 @@ class CalibrationNLP:
             start, t_start = ca.vertcat(x0, 0), 0.0
             run_pred = {c: [] for c in plan.channels}
             for k in range(plan.phases):
+                interrupts.check()  # building a record of thousands of samples takes a second
                 segment = LAUNCH_SEQUENCE[k]
                 m = plan.samples[k]
                 times = self._par(f"t.{r}.{k}", m)
@@ -210,6 +212,7 @@ class CalibrationNLP:
         g = ca.vertcat(*g_eq, *g_in)
         self.lbg = ca.DM([0.0] * self.n_eq + [MIN_PHASE] * int(ca.vertcat(*g_in).numel()))
         self.ubg = ca.DM([0.0] * self.n_eq + [np.inf] * int(ca.vertcat(*g_in).numel()))
+        interrupts.check()
         jac_e = ca.jacobian(e, w)
         sigma, lam = self.SYM.sym("sigma"), self.SYM.sym("lam", g.numel())
         hessian = ca.Function("nlp_hess_l", [w, pars, sigma, lam],
@@ -230,7 +233,9 @@ class CalibrationNLP:
         lbx, ubx = np.full(self._size, -np.inf), np.full(self._size, np.inf)
         lbx[self._blocks["u"]], ubx[self._blocks["u"]] = lower, upper
         t0 = time.perf_counter()
-        out = self.solver(x0=w0, p=parameters, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
+        with interrupts.solving():  # a signal ends the solve, whatever IPOPT makes of it
+            out = self.solver(x0=w0, p=parameters, lbx=lbx, ubx=ubx, lbg=self.lbg,
+                              ubg=self.ubg)
         stats = self.solver.stats()
         w = np.asarray(out["x"]).ravel()
         u = self._blocks["u"]

@@ -14,7 +14,7 @@ import signal
 import sys
 from pathlib import Path
 
-from . import __version__
+from . import __version__, interrupts
 from .errors import DataError, OutputError, ProblemError, UsageError
 from .files import not_a_file
 from .interrupts import Interrupted
@@ -521,7 +521,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     args.argv = argv
     try:
-        code = args.run(args)
+        # Ctrl-C and SIGTERM recorded and acted on between solves and simulated
+        # segments: CasADi would swallow a KeyboardInterrupt inside IPOPT
+        with interrupts.deferred():
+            code = args.run(args)
         sys.stdout.flush()  # here, where a closed pipe can still be caught
         return code
     except (ProblemError, UsageError, DataError, OutputError) as err:

@@ -13,6 +13,7 @@ be kept.  Outside `deferred`, `check` costs a list look-up and does nothing.
 
 from __future__ import annotations
 
+import functools
 import signal
 import threading
 from collections.abc import Iterator
@@ -23,6 +24,7 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 _received: list[int] = []  # signals recorded and not yet acted on, oldest first
 _depth = 0                 # nesting of `deferred`
+_solving = 0               # nesting of `solving`
 
 
 class Interrupted(KeyboardInterrupt):
@@ -60,6 +62,31 @@ def check() -> None:
 
 def _record(signum: int, frame) -> None:
     _received.append(signum)
+    if _solving:  # inside a solver call: CasADi ends the solve on a KeyboardInterrupt
+        raise KeyboardInterrupt
+
+
+@contextmanager
+def solving() -> Iterator[None]:
+    """Around an NLP solver call: a signal recorded during it also ends the solve.
+
+    IPOPT, through CasADi, looks for Python's signals at every iteration and
+    ends the solve on a KeyboardInterrupt; the handler of `deferred` raises one
+    only here, so a long solve stops within an iteration rather than at its
+    end.  Whatever CasADi then made of it (a status, a warning, an error), the
+    block ends with `Interrupted`.
+    """
+    global _solving
+    check()  # a signal recorded before (while the NLP was built): do not start
+    _solving += 1
+    try:
+        yield
+    except BaseException:
+        if not _received:  # not ours: let it go
+            raise
+    finally:
+        _solving -= 1
+    check()
 
 
 @contextmanager
@@ -97,3 +124,16 @@ def deferred() -> Iterator[None]:
         signum = _received[0]
         _received.clear()
         raise Interrupted(signum)
+
+
+def stoppable(function):
+    """``function`` run under `deferred`: a signal stops it at the next check.
+
+    For the API's long calls (optimise, calibrate, reliability), so that Ctrl-C
+    in a notebook stops them with `Interrupted` whatever IPOPT made of it.
+    """
+    @functools.wraps(function)
+    def run(*args, **kwargs):
+        with deferred():
+            return function(*args, **kwargs)
+    return run

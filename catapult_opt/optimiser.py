@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from . import interrupts
 from .dynamics import parameter_values
 from .errors import ProblemError
 from .performance import evaluate, simulator_for
@@ -642,6 +643,7 @@ def diagnose(problem: Problem, check: Verification, converged: bool) -> list[str
 _DEFAULT = Optimiser()
 
 
+@interrupts.stoppable
 def optimise(problem: Problem | str, warm: OptimisationResult | None = None,
              optimiser: Optimiser | None = None) -> OptimisationResult:
     """Optimise a problem's design and verify it by simulation (see `Optimiser.optimise`).

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import interrupts
 from .arguments import integer_arg, optional_flag_arg, problem_arg
 from .batch import BatchSimulator
 from .binomial import clopper_pearson
@@ -211,6 +212,7 @@ class ReliabilityResult:
 
 
 # -- the check -------------------------------------------------------------------------------
+@interrupts.stoppable
 def reliability(problem: Problem | str | Path, samples: int | None = None,
                 seed: int | None = None, settings: ReliabilitySettings | None = None,
                 progress: bool | None = None) -> ReliabilityResult:
@@ -250,6 +252,7 @@ def reliability(problem: Problem | str | Path, samples: int | None = None,
     bar = Progress(n, "reliability", delay=1.0, enabled=progress, unit="samples")
     run = _Check(problem, base, inputs, settings)
     for lo in range(0, n, settings.block):
+        interrupts.check()  # between blocks: a million launches take a minute or more
         run.block(np.arange(lo, min(n, lo + settings.block)))
         bar.update(min(n, lo + settings.block))
     bar.close()

@@ -311,6 +311,7 @@ class LaunchNLP:
                  for segment, n in zip(LAUNCH_SEQUENCE, s.grid.intervals)]
         cases, decisions, penalty = [], [design], 0
         for k in range(s.scenarios):
+            interrupts.check()  # a robust NLP of many scenarios takes seconds to build
             entries = [named[n + suffix(k)] for n in PARAMETERS]
             for j, name in enumerate(s.free):
                 entries[PARAMETERS.index(name)] = named[f"scale.{name}"] * design[j]
@@ -520,9 +521,9 @@ class LaunchNLP:
         if lam is not None:
             args.update(lam_x0=lam[0], lam_g0=lam[1])
         t0 = time.perf_counter()
-        out = solver(**args)
+        with interrupts.solving():  # a signal ends the solve, whatever IPOPT makes of it
+            out = solver(**args)
         elapsed = time.perf_counter() - t0
-        interrupts.check()  # a signal during the solve: whatever IPOPT made of it
         stats = solver.stats()
         w = np.clip(np.asarray(out["x"]).ravel(), bounds.lower, bounds.upper)
         return Solution(w, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(),

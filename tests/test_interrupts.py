@@ -1,4 +1,6 @@
-"""SIGINT and SIGTERM stop a sweep within 2 s, keep every finished point, exit 130/143.
+"""SIGINT and SIGTERM stop a sweep within 2 s, keep every finished point, exit 130/143;
+and stop every other long command (calibrate, reliability, an optimise with its advice)
+and the API's long calls as quickly.
 
 The signal is checked after every NLP solve and simulated segment, so it
 stops the sweep whatever CasADi made of it (with Python's own handler,
@@ -126,3 +128,78 @@ def test_a_signal_recorded_after_the_last_check_still_interrupts():
     assert caught.value.signum == signal.SIGTERM and caught.value.exit_code == 143
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
     interrupts.check()  # nothing left over for the next run
+
+
+# -- the other long commands ------------------------------------------------------------
+def _long_calibration(tmp_path):
+    """A calibration of one record of 9,500 samples (about 7 s of fitting)."""
+    import yaml
+
+    from catapult_opt.problem import load_problem
+    from catapult_opt.synthetic_records import synthetic_record, write_record
+
+    base = load_problem("paper_calibration")
+    truth = base.with_values({"catapult.friction": 0.12, "cords.force_scale": 0.95,
+                              "uav.drag_coefficient": 0.5, "uav.mass": 175.0})
+    record = synthetic_record(truth, 17_500.0, {"position": 0.002}, 1)
+    write_record(record, tmp_path / "long.csv")
+    doc = dict(base.document, calibrate={**base.document["calibrate"],
+                                         "runs": {"long.csv": {"uav.mass": 175.0}}})
+    path = tmp_path / "calibrate.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return ["calibrate", str(path)]
+
+
+def _long_robust_advice(tmp_path):
+    """An infeasible robust design of 8 scenarios and its advice (about 25 s)."""
+    import yaml
+
+    from catapult_opt.problem import resolve
+
+    doc = yaml.safe_load(resolve("robust_min_rail").read_text())
+    doc["scenarios"] = {f"s{i}": {"cords.force_scale": 0.95 + 0.1 * i / 7,
+                                  "environment.headwind": -1 + 2 * (i % 4) / 3}
+                        for i in range(8)}
+    path = tmp_path / "robust8.yaml"
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return ["optimise", str(path)]
+
+
+@pytest.mark.parametrize("command", ["calibrate", "reliability", "optimise"])
+def test_sigint_stops_a_long_command_within_2_s_with_exit_130(tmp_path, command):
+    """calibrate swallowed a Ctrl-C inside IPOPT and fitted on to the end, exit 0."""
+    args = {"calibrate": _long_calibration,
+            "reliability": lambda _: ["reliability", "paper_reliability", "--samples",
+                                      "200000"],
+            "optimise": _long_robust_advice}[command](tmp_path)
+    proc = subprocess.Popen([sys.executable, "-m", "catapult_opt", *args], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)  # past the imports (about 1 s), well before the end (7 s or more)
+    assert proc.poll() is None, "the command ended before the signal"
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < LIMIT
+    assert proc.returncode == 130, err
+    assert err.strip().endswith("interrupted") and "Traceback" not in err
+
+
+def test_sigint_stops_an_api_calibration_with_interrupted(tmp_path):
+    """A notebook's interrupt: the API call raises Interrupted, a KeyboardInterrupt."""
+    import catapult_opt
+
+    problem = _long_calibration(tmp_path)[1]
+    timer = threading.Timer(1.5, os.kill, (os.getpid(), signal.SIGINT))
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal
+    try:
+        timer.start()
+        t0 = time.monotonic()
+        with pytest.raises(interrupts.Interrupted) as caught:
+            catapult_opt.calibrate(problem)
+        stopped = time.monotonic() - t0
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, before)
+    assert caught.value.exit_code == 130 and isinstance(caught.value, KeyboardInterrupt)
+    assert 1.5 <= stopped < 1.5 + LIMIT, stopped
+    assert signal.getsignal(signal.SIGINT) is before
