@@ -2,29 +2,36 @@
 
 CasADi checks for Ctrl-C inside its own calls and turns the KeyboardInterrupt
 that Python's default handler raises into a warning, a RuntimeError or a
-solver status, which a retry can then swallow.  So while a long run is
-going (a sweep), `deferred` replaces the handlers of SIGINT and SIGTERM by
-one that only records the signal, and `check` raises `Interrupted` from it.
-`check` is called after every NLP solve and every simulated segment, and
-between sweep points: whatever CasADi did with the signal, the run stops at
-the next of those (milliseconds), in a state where every finished point can
-be kept.  Outside `deferred`, `check` costs a list look-up and does nothing.
+solver status, which a retry can then swallow.  So while a command runs (the
+command line runs each one so, and the API's long calls are `stoppable`),
+`deferred` replaces the handlers of SIGINT and SIGTERM by one that only
+records the signal, and `check` raises `Interrupted` from it.  `check` is
+called after every NLP solve and every simulated segment, between sweep
+points and reliability blocks, and while a large NLP is built: whatever CasADi
+did with the signal, the run stops at the next of those, in a state where
+every finished point can be kept.  During a solve (`solving`) the signal also
+ends the solve, so that a long one stops within an IPOPT iteration.  Outside
+`deferred`, `check` costs a list look-up and does nothing.
 """
 
 from __future__ import annotations
 
 import functools
+import os
 import signal
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
+
+import casadi
 
 #: the signals a run stops on
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 _received: list[int] = []  # signals recorded and not yet acted on, oldest first
 _depth = 0                 # nesting of `deferred`
-_solving = 0               # nesting of `solving`
+_solving = False           # inside `solving`
+_CASADI = os.path.dirname(casadi.__file__)  # frames of CasADi's calls are in its package
 
 
 class Interrupted(KeyboardInterrupt):
@@ -62,7 +69,10 @@ def check() -> None:
 
 def _record(signum: int, frame) -> None:
     _received.append(signum)
-    if _solving:  # inside a solver call: CasADi ends the solve on a KeyboardInterrupt
+    # inside a solver call, in CasADi's own code (it looks for signals at every IPOPT
+    # iteration): a KeyboardInterrupt makes it end the solve; anywhere else, nothing
+    # is raised, so no state of ours is left half changed
+    if _solving and frame is not None and frame.f_code.co_filename.startswith(_CASADI):
         raise KeyboardInterrupt
 
 
@@ -78,14 +88,15 @@ def solving() -> Iterator[None]:
     """
     global _solving
     check()  # a signal recorded before (while the NLP was built): do not start
-    _solving += 1
+    outer = _solving
     try:
+        _solving = True
         yield
     except BaseException:
         if not _received:  # not ours: let it go
             raise
     finally:
-        _solving -= 1
+        _solving = outer
     check()
 
 

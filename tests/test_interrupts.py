@@ -172,8 +172,12 @@ def test_sigint_stops_a_long_command_within_2_s_with_exit_130(tmp_path, command)
             "reliability": lambda _: ["reliability", "paper_reliability", "--samples",
                                       "200000"],
             "optimise": _long_robust_advice}[command](tmp_path)
+    # Ctrl-C as in a terminal: a job started in the background of a script (as CI may
+    # be) inherits SIGINT ignored, and a command keeps ignoring what it was started
+    # ignoring
     proc = subprocess.Popen([sys.executable, "-m", "catapult_opt", *args], cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(3.0)  # past the imports (about 1 s), well before the end (7 s or more)
     assert proc.poll() is None, "the command ended before the signal"
     t0 = time.monotonic()
