@@ -187,6 +187,9 @@ def cmd_optimise(args) -> int:
             f"from {path.name}; re-check it with: catapult-opt simulate {args.design}",
             Path(args.design).parent))
         print(f"wrote {args.design}")
+    elif args.design:
+        print(f"--design {args.design}: not written, as there is no verified optimum",
+              file=sys.stderr)
     trajectory = None
     if (args.plots or args.report) and result.solution is not None:
         # the verification stops at the farthest point; the figures go on to rest

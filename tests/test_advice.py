@@ -149,9 +149,14 @@ def test_repair_is_the_smallest_change(light_uav_repairs, optimiser):
 
 
 def test_cli_prints_what_to_change_for_an_infeasible_problem(tmp_path, capsys):
-    out = tmp_path / "advice.json"
-    assert main(["optimise", "light_uav_three_cords", "--json", str(out)]) == 1
-    text = capsys.readouterr().out
+    out, design = tmp_path / "advice.json", tmp_path / "design.yaml"
+    assert main(["optimise", "light_uav_three_cords", "--json", str(out),
+                 "--design", str(design)]) == 1
+    captured = capsys.readouterr()
+    text = captured.out
+    # no design to write, and the command says so rather than leaving the user to look
+    assert not design.exists()
+    assert f"--design {design}: not written, as there is no verified optimum" in captured.err
     assert "What to change" in text and "cords.free_length: 2.6 ->" in text
     data = json.loads(out.read_text())
     assert any(r["knob"] == "cords.free_length" and r["verified"] for r in data["repairs"])
