@@ -21,13 +21,16 @@ from .interrupts import Interrupted
 from .problem import load_problem, resolve
 
 
-def _check_output(out: str | None, problem_path: Path) -> None:
-    """Refuse, before any work, an output that would overwrite the problem or cannot be written."""
+def _check_output(out: str | None, inputs: dict[Path, str]) -> None:
+    """Refuse, before any work, an output that would overwrite an input or cannot be written.
+
+    ``inputs``: each file the command reads (resolved) -> what it is, for the message.
+    """
     if not out:
         return
     target = Path(out)
-    if target.resolve() == problem_path.resolve():
-        raise UsageError(f"output {out} is the problem file itself; choose another path")
+    if target.resolve() in inputs:
+        raise UsageError(f"output {out} is {inputs[target.resolve()]}; choose another path")
     reason = not_a_file(target)
     if reason:
         raise UsageError(f"output {out} {reason}")
@@ -62,10 +65,25 @@ def _problem(args, *outputs: str | None):
     given = [out for out in outputs if out]
     if len({Path(out).resolve() for out in given}) < len(given):
         raise UsageError(f"outputs {', '.join(given)}: two outputs name the same file")
+    problem = load_problem(path)
+    inputs = _input_files(path, problem, getattr(args, "data", None) or [])
     for out in given:
-        _check_output(out, path)
+        _check_output(out, inputs)
     _check_plots(getattr(args, "plots", None))
-    return path, load_problem(path)
+    return path, problem
+
+
+def _input_files(path: Path, problem, data: list[str]) -> dict[Path, str]:
+    """The files a command reads: the problem file, its cord table, its launch records."""
+    files = {Path(record).resolve(): f"the launch record {record}" for record in data}
+    curve = (problem.document.get("cords") or {}).get("curve")
+    if isinstance(curve, str) and curve.lower().endswith(".csv"):
+        files[(path.parent / curve).resolve()] = f"the cord table {curve}"
+    if problem.calibration is not None and not data:
+        for run in problem.calibration.runs:
+            files[(path.parent / run.data).resolve()] = f"the launch record {run.data}"
+    files[path.resolve()] = "the problem file itself"
+    return files
 
 
 def _strict_inputs(args, problem) -> None:
@@ -271,9 +289,7 @@ def cmd_calibrate(args) -> int:
     from .report import problem_yaml
 
     path, problem = _problem(args, args.json, args.out)
-    for data in args.data or []:
-        if args.out and Path(data).resolve() == Path(args.out).resolve():
-            raise UsageError(f"--out {args.out} is the record {data}; choose another path")
+    for data in args.data or []:  # (the outputs are checked against them by _problem)
         if not Path(data).exists():  # a pipe or a directory: the reader says what it is
             raise UsageError(f"--data {data}: no such file")
     result = calibrate(problem, data=args.data)

@@ -225,3 +225,33 @@ def test_a_scatter_no_sample_survives_is_reported_as_such(tmp_path, capsys):
     assert re.search(r"every requirement +0/200 +0\.00 %", out)
     assert "samples outside the inputs' valid ranges: 200" in out
     assert "Batch simulation: none (no sample was valid)" in out and "nan" not in out
+
+
+@pytest.mark.parametrize("command, option, input_file", [
+    ("calibrate", "--out", "calibration/run_175kg.csv"),
+    ("calibrate", "--json", "calibration/run_120kg.csv"),
+    ("calibrate", "--data", None),
+    ("simulate", "--json", "cord.csv"),
+])
+def test_an_output_onto_an_input_file_is_refused_and_the_file_kept(tmp_path, capsys,
+                                                                   command, option,
+                                                                   input_file):
+    # calibrate --out onto a record named in the problem replaced the measurements
+    # with the calibrated problem file
+    shutil.copytree(RECORD.parent, tmp_path / "calibration")
+    (tmp_path / "cord.csv").write_bytes(CORD.read_bytes())
+    doc = {**CALIBRATION, "cords": {**CALIBRATION["cords"], "curve": "cord.csv"}}
+    problem = tmp_path / "calibrate.yaml"
+    problem.write_text(yaml.safe_dump(doc, sort_keys=False))
+    if option == "--data":  # the record given on the command line, and --out onto it
+        record = tmp_path / "calibration" / "run_175kg.csv"
+        args = [command, str(problem), "--data", str(record), "--out", str(record)]
+        target, what = record, f"the launch record {record}"
+    else:
+        target = tmp_path / input_file
+        args = [command, str(problem), option, str(target)]
+        what = ("the cord table cord.csv" if input_file == "cord.csv"
+                else f"the launch record {input_file}")
+    before = target.read_bytes()
+    refused(capsys, args, [f"output {target} is {what}; choose another path"])
+    assert target.read_bytes() == before
