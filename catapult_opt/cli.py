@@ -270,7 +270,8 @@ def cmd_compile(args) -> int:
         grid = "/".join(map(str, structure.grid.intervals))
         print(f"{problem.name}: compiling its NLP (grid {grid} x {structure.grid.substeps} RK4 "
               f"steps, {structure.scenarios} scenario(s)) with {nlp_cache.LEVEL}, once: about "
-              f"{nlp_cache.SECONDS[problem.fidelity]} s a scenario ...", flush=True)
+              f"{nlp_cache.SECONDS[problem.fidelity] * structure.scenarios} s "
+              f"({nlp_cache.SECONDS[problem.fidelity]} s a scenario) ...", flush=True)
 
     try:
         library, seconds = nlp_cache.compile_nlp(structure, on_start=announce)
