@@ -14,6 +14,8 @@ peak acceleration and rail length is printed with RK4's own error estimate.
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -24,19 +26,10 @@ from catapult_opt.problem import load_problem
 from catapult_opt.settings import BatchSettings
 from catapult_opt.simulation import Simulator
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from references import scattered  # noqa: E402  (the test suite's random launches)
+
 FIGURES = ("release_speed", "peak_acceleration_g", "rail_length")
-
-
-def launches(problem, n, seed):
-    rng = np.random.default_rng(seed)
-    m = problem.launcher.uav.mass
-    return [problem.with_values({
-        "uav.mass": float(rng.uniform(0.85, 1.1) * m),
-        "cords.force_scale": float(rng.uniform(0.9, 1.1)),
-        "environment.headwind": float(rng.uniform(-4, 4)),
-        "catapult.elevation": float(rng.uniform(8, 20)),
-        "catapult.release_position": float(rng.uniform(-0.9, -0.4)),
-        "catapult.brake_force": float(rng.uniform(2000, 6000))}) for _ in range(n)]
 
 
 def main() -> None:
@@ -47,7 +40,7 @@ def main() -> None:
     print(f"{'problem':<15} {'step ms':>7} {'release speed':>14} {'peak accel.':>12} "
           f"{'rail length':>12} {'RK4 estimate':>13}")
     for name in ("paper_example", "paper_vs_full"):
-        problems = launches(load_problem(name), args.launches, args.seed)
+        problems = scattered(load_problem(name), args.launches, args.seed)
         sim = Simulator(problems[0].fidelity, problems[0].simulation)
         params = np.column_stack([parameter_values(q.launcher) for q in problems])
         ref = [evaluate(sim.run(p, until="farthest"), q, p) for q, p in zip(problems, params.T)]

@@ -11,39 +11,16 @@ fixed (the noise given); the covariance is s^2 (J' J)^-1 from the last Jacobian.
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.optimize import least_squares
 
-from catapult_opt.dynamics import Dynamics, Params, parameter_values, start_position
-from catapult_opt.phases import LAUNCH_SEQUENCE, STATE, launch_end
+from catapult_opt.dynamics import Params, parameter_values, start_position
 
-
-def launch_samples(p: np.ndarray, fidelity: str, times: np.ndarray):
-    """x, v, x'' at ``times``; the last phase (braking) continues past its end."""
-    dynamics = Dynamics(fidelity)
-    y, t0 = np.array([float(start_position(Params(p), fidelity)), 0.0]), 0.0
-    x, v, a = (np.full(times.size, np.nan) for _ in range(3))
-    for k, segment in enumerate(LAUNCH_SEQUENCE):
-        rhs = dynamics.rhs(segment.mode)
-        kind, target = launch_end(segment, Params(p).release_position)
-        last = k == len(LAUNCH_SEQUENCE) - 1
-
-        def event(t, z, i=STATE[kind], target=target):
-            return z[i] - target
-        event.terminal = not last
-        sol = solve_ivp(lambda t, z, rhs=rhs: np.asarray(rhs(z, p)).ravel(),
-                        (t0, times[-1] + 0.01), y, method="DOP853", rtol=1e-11, atol=1e-11,
-                        events=event, dense_output=True)
-        t1 = np.inf if last else sol.t_events[0][0]
-        rows = (times >= t0) & (times < t1)
-        z = sol.sol(times[rows])
-        x[rows], v[rows] = z
-        a[rows] = [float(rhs(zi, p)[1]) for zi in z.T]
-        if last:
-            break
-        t0, y = t1, sol.y_events[0][0]
-    return x, v, a
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from references import scipy_launch_samples  # noqa: E402  (the tests' scipy launch)
 
 
 def fit(problem, keys, bounds, runs, noise):
@@ -55,7 +32,7 @@ def fit(problem, keys, bounds, runs, noise):
         out = []
         for base, record in runs:
             p = parameter_values(base.with_values(dict(zip(keys, theta))).launcher)
-            x, v, a = launch_samples(p, problem.fidelity, record.time)
+            x, v, a = scipy_launch_samples(p, problem.fidelity, record.time)
             x0 = float(start_position(Params(p), problem.fidelity))
             model = {"position": x0 - x, "speed": -v, "acceleration": -a}
             for c, measured in record.channels.items():

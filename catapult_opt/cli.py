@@ -436,6 +436,22 @@ def cmd_list(args) -> int:
     return 0
 
 
+def _add_report(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--report", metavar="FILE.html", help="write a self-contained HTML "
+                         "report (figures embedded), for a design review")
+
+
+def _add_trajectory(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--trajectory", metavar="FILE.csv", help="write the time history to "
+                         "rest (t, x, v, a, phase, every force) as CSV, a units row under the "
+                         "names")
+
+
+def _add_strict(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--strict", action="store_true", help="physics warnings (the model "
+                         "outside its range) are errors, exit code 2")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="catapult-opt",
@@ -448,12 +464,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", metavar="OUT", help="write the figures as JSON")
     sim.add_argument("--plots", metavar="DIR", help="write the launch's figures (the paper's "
                      "Figs. 5-9) as PNG and SVG")
-    sim.add_argument("--report", metavar="FILE.html", help="write a self-contained HTML "
-                     "report (figures embedded), for a design review")
-    sim.add_argument("--trajectory", metavar="FILE.csv", help="write the time history to "
-                     "rest (t, x, v, a, phase, every force) as CSV, a units row under the names")
-    sim.add_argument("--strict", action="store_true", help="physics warnings (the model "
-                     "outside its range) are errors, exit code 2")
+    _add_report(sim)
+    _add_trajectory(sim)
+    _add_strict(sim)
     sim.set_defaults(run=cmd_simulate)
     opt = sub.add_parser("optimise", aliases=["optimize"],
                          help="optimise the design (the problem's optimise section)")
@@ -465,12 +478,9 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--sensitivities", action="store_true",
                      help="the objective's sensitivity to every input (table, JSON, tornado "
                      "plot with --plots)")
-    opt.add_argument("--report", metavar="FILE.html", help="write a self-contained HTML "
-                     "report (figures embedded), for a design review")
-    opt.add_argument("--trajectory", metavar="FILE.csv", help="write the time history to "
-                     "rest (t, x, v, a, phase, every force) as CSV, a units row under the names")
-    opt.add_argument("--strict", action="store_true", help="physics warnings (the model "
-                     "outside its range) are errors, exit code 2")
+    _add_report(opt)
+    _add_trajectory(opt)
+    _add_strict(opt)
     opt.set_defaults(run=cmd_optimise)
     cmp = sub.add_parser("compare", help="the paper's model beside the full one, with what "
                          "each correction contributes")
@@ -478,8 +488,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--json", metavar="OUT", help="write the figures as JSON")
     cmp.add_argument("--no-breakdown", action="store_true",
                      help="only paper and full, not each correction")
-    cmp.add_argument("--report", metavar="FILE.html", help="write a self-contained HTML "
-                     "report (figures embedded), for a design review")
+    _add_report(cmp)
     cmp.set_defaults(run=cmd_compare)
     cal = sub.add_parser("calibrate", help="fit the problem's calibrate.parameters to launch "
                          "records")
@@ -508,12 +517,10 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--csv", metavar="OUT", help="the table as CSV, updated as points finish")
     swp.add_argument("--json", metavar="OUT", help="the table as JSON")
     swp.add_argument("--plots", metavar="DIR", help="write the study's figures as PNG and SVG")
-    swp.add_argument("--report", metavar="FILE.html", help="write a self-contained HTML "
-                     "report (figures embedded), for a design review")
+    _add_report(swp)
     swp.add_argument("--resume", action="store_true",
                      help="continue the sweep in --csv, skipping its finished points")
-    swp.add_argument("--strict", action="store_true", help="physics warnings (the model "
-                     "outside its range) are errors, exit code 2")
+    _add_strict(swp)
     swp.set_defaults(run=cmd_sweep)
     cpl = sub.add_parser("compile", help="compile the problem's NLP to C once, kept on disk, "
                          "so that optimise and sweep load it instead of building it")

@@ -9,6 +9,7 @@ is where the peak refinement matters.
 
 import numpy as np
 import pytest
+from references import scattered
 
 import catapult_opt.batch as batch
 from catapult_opt import batch_functions, cache
@@ -20,19 +21,6 @@ from catapult_opt.settings import MONTE_CARLO, VERIFICATION, BatchSettings
 from catapult_opt.simulation import Simulator
 
 COMPARED = ("release_speed", "peak_acceleration_g", "rail_length")
-
-
-def scattered(problem, n, seed):
-    """``n`` random launches of ``problem``: mass, cords, wind, elevation, release, brake."""
-    rng = np.random.default_rng(seed)
-    m = problem.launcher.uav.mass
-    return [problem.with_values({
-        "uav.mass": float(rng.uniform(0.85, 1.1) * m),
-        "cords.force_scale": float(rng.uniform(0.9, 1.1)),
-        "environment.headwind": float(rng.uniform(-4, 4)),
-        "catapult.elevation": float(rng.uniform(8, 20)),
-        "catapult.release_position": float(rng.uniform(-0.9, -0.4)),
-        "catapult.brake_force": float(rng.uniform(2000, 6000))}) for _ in range(n)]
 
 
 def reference(problems):

@@ -12,14 +12,13 @@ import dataclasses
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from references import scipy_launch_samples
 from scipy.optimize import least_squares
 
 import catapult_opt
 from catapult_opt.atmosphere import STANDARD_GRAVITY
 from catapult_opt.calibration import Calibrator
-from catapult_opt.dynamics import Dynamics, Params, parameter_values, start_position
-from catapult_opt.phases import LAUNCH_SEQUENCE, STATE, launch_end
+from catapult_opt.dynamics import Params, parameter_values, start_position
 from catapult_opt.synthetic_records import synthetic_record
 
 # the true values and noise of problems/calibration/make_records.py
@@ -52,36 +51,6 @@ def test_shipped_records_give_intervals_that_hold_the_true_values(shipped):
     assert shipped.ok and shipped.dof == sum(2 * len(r.record) for r in shipped.runs) - 3
 
 
-def _scipy_samples(p, fidelity, times):
-    """x, v, x'' at ``times`` by scipy's DOP853 through the launch phases (events located
-    by scipy), the right-hand side of each phase from `dynamics`; the last phase goes on
-    past its end (as the NLP's mode does, when a guess's farthest point comes early)."""
-    dynamics = Dynamics(fidelity)
-    y, t0 = np.array([float(start_position(Params(p), fidelity)), 0.0]), 0.0
-    x, v, a = (np.full(times.size, np.nan) for _ in range(3))
-    for k, segment in enumerate(LAUNCH_SEQUENCE):
-        rhs = dynamics.rhs(segment.mode)
-        kind, target = launch_end(segment, Params(p).release_position)
-        last = k == len(LAUNCH_SEQUENCE) - 1
-
-        def event(t, z, i=STATE[kind], target=target):
-            return z[i] - target
-        event.terminal = not last
-        sol = solve_ivp(lambda t, z, rhs=rhs: np.asarray(rhs(z, p)).ravel(),
-                        (t0, times[-1] + 0.01),
-                        y, method="DOP853", rtol=1e-11, atol=1e-11, events=event,
-                        dense_output=True)
-        t1 = np.inf if last else sol.t_events[0][0]
-        rows = (times >= t0) & (times < t1)
-        z = sol.sol(times[rows])
-        x[rows], v[rows] = z
-        a[rows] = np.asarray(dynamics.rhs(segment.mode).map(int(rows.sum()))(z, p))[1]
-        if last:
-            break
-        t0, y = t1, sol.y_events[0][0]
-    return x, v, a
-
-
 def _single_shooting_residuals(result):
     """Weighted residuals of the records against scipy's integration, by theta."""
     problem = result.problem
@@ -92,7 +61,7 @@ def _single_shooting_residuals(result):
         for run, base in zip(result.runs, bases):
             p = parameter_values(base.with_values(dict(zip(result.keys, theta))).launcher)
             times = run.record.time[run.used]
-            x, v, a = _scipy_samples(p, problem.fidelity, times)
+            x, v, a = scipy_launch_samples(p, problem.fidelity, times)
             x0 = float(start_position(Params(p), problem.fidelity))
             model = {"position": x0 - x, "speed": -v, "acceleration": -a}
             for c in run.residuals:
